@@ -1,0 +1,222 @@
+"""The ``footstep-ltl`` command line: solve, compare, cross, bench, figures.
+
+Exit codes: 0 proven (optimal or infeasible; for compare and cross: all agree), 1 a limit left
+an answer unproven, 2 bad input (one line on stderr, no traceback), 3 an internal error such
+as a plan that failed verification, 4 encodings disagree.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+
+from ..errors import InputError
+
+EXIT_PROVEN, EXIT_UNPROVEN, EXIT_INPUT, EXIT_ERROR, EXIT_DISAGREE = 0, 1, 2, 3, 4
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2
+        raise InputError(message)
+
+
+def _goal(text: str):
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"--goal: expected x,y,theta, got {text!r}") from None
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise InputError(f"--goal: expected three finite numbers x,y,theta, got {text!r}")
+    return tuple(vals)
+
+
+def _positive(flag):
+    def conv(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise InputError(f"{flag}: expected a number, got {text!r}") from None
+        if not (v > 0 and math.isfinite(v)):
+            raise InputError(f"{flag}: must be a positive number, got {text!r}")
+        return v
+    return conv
+
+
+def _int_at_least(flag, lo):
+    def conv(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise InputError(f"{flag}: expected an integer, got {text!r}") from None
+        if v < lo:
+            raise InputError(f"{flag}: must be at least {lo}, got {v}")
+        return v
+    return conv
+
+
+def _instance_args(p, many_encodings=False):
+    p.add_argument("scenario", help="scenario TOML file (or the name of a shipped one)")
+    p.add_argument("--formula", help="LTLf formula in Spot syntax (default: the scenario's)")
+    p.add_argument("--horizon", type=_int_at_least("--horizon", 3), help="N, footsteps including the two fixed")
+    p.add_argument("--goal", type=_goal, help="x,y,theta")
+    if many_encodings:
+        p.add_argument("--encodings", default="direct,direct-tight,product,product-relaxed")
+    else:
+        p.add_argument("--encoding", default="direct")
+    p.add_argument("--formulation", default="tight", help="tight (default) or paper")
+    p.add_argument("--solver", default="scip", help="scip or cvxpy:NAME")
+    p.add_argument("--time-limit", type=_positive("--time-limit"), default=None, help="seconds per solve")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
+
+
+def _load(args):
+    from ..scenario import load
+    sc = load(args.scenario)
+    return sc.with_(formula=args.formula, horizon=args.horizon, goal=args.goal)
+
+
+def _clean(obj):
+    """JSON-safe: NaN and infinities become null."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def _fmt(v, spec=".6g"):
+    return "-" if v is None else format(v, spec)
+
+
+def _exit_for(rows) -> int:
+    if any(r["status"] == "error" for r in rows):
+        return EXIT_ERROR
+    if any(r["status"] == "time_limit" for r in rows):
+        return EXIT_UNPROVEN
+    return EXIT_PROVEN
+
+
+def cmd_solve(args) -> int:
+    from .. import api
+    from ..solvers import parse_solver
+    sc = _load(args)
+    api.check_encoding(args.encoding)
+    solver = parse_solver(args.solver)
+    row = api.solve(sc, args.encoding, args.formulation, solver, args.time_limit)
+    if args.json:
+        print(json.dumps(_clean(row)))
+    else:
+        print(f"{sc.name}: {sc.formula}  (N = {sc.horizon}, encoding {row['encoding']}, "
+              f"formulation {row['formulation']}, solver {row['solver']})")
+        print(f"status {row['status']}  objective {_fmt(row.get('objective'), '.6f')}  "
+              f"dual bound {_fmt(row.get('dual_bound'), '.6f')}  gap {_fmt(row.get('gap'), '.2e')}  "
+              f"nodes {_fmt(row.get('nodes'), 'd') if row.get('nodes') is not None else '-'}")
+        print(f"binaries {row.get('binaries')} (encoding {row.get('encoding_binaries')})  "
+              f"continuous {row.get('continuous')}  constraints {row.get('constraints')}  "
+              f"build {_fmt(row.get('build_seconds'), '.2f')} s  solve {_fmt(row.get('solve_seconds'), '.2f')} s")
+        if row.get("trace"):
+            print("trace " + " ".join(row["trace"]) +
+                  f"  (plan verified: {row.get('plan_ok')}, trace verified: {row.get('trace_ok')})")
+        if row.get("message"):
+            print(row["message"])
+    if args.plot and row.get("footsteps"):
+        from .plot import draw_plan
+        draw_plan(sc, row["footsteps"], row.get("trace"), args.plot,
+                  title=f"{sc.name}: {sc.formula} (cost {row['objective']:.4f})")
+    return _exit_for([row])
+
+
+COMPARE_COLUMNS = [("encoding", "15"), ("status", "10"), ("objective", ">10.5f"), ("gap", ">8.1e"),
+                   ("encoding_binaries", ">6d"), ("binaries", ">6d"), ("continuous", ">6d"),
+                   ("constraints", ">6d"), ("automaton_states", ">4d"), ("automaton_transitions", ">5d"),
+                   ("translate_seconds", ">7.3f"), ("build_seconds", ">6.2f"), ("solve_seconds", ">8.2f"),
+                   ("nodes", ">7d"), ("trace_ok", ">5")]
+HEADERS = {"encoding_binaries": "+bin", "binaries": "bin", "continuous": "cont", "constraints": "rows",
+           "automaton_states": "Q", "automaton_transitions": "E", "translate_seconds": "transl",
+           "build_seconds": "build", "solve_seconds": "solve", "trace_ok": "ok"}
+
+
+def _width(spec: str) -> str:
+    """The alignment and width part of a format spec ('>10.5f' -> '>10')."""
+    return re.match(r"[<>^]?\d*", spec).group(0)
+
+
+def print_table(rows, columns=COMPARE_COLUMNS, file=None):
+    def cell(v, spec):
+        width = _width(spec)
+        if v is None or (isinstance(v, float) and not math.isfinite(v)):
+            return format("-", width or "")
+        try:
+            return format(v, spec)
+        except (ValueError, TypeError):
+            return format(str(v), width or "")
+    head = []
+    for key, spec in columns:
+        width = _width(spec)
+        head.append(format(HEADERS.get(key, key), width))
+    print(" ".join(head), file=file)
+    for r in rows:
+        print(" ".join(cell(r.get(k), s) for k, s in columns), file=file)
+
+
+def cmd_compare(args) -> int:
+    from .. import api
+    from ..solvers import parse_solver
+    sc = _load(args)
+    encs = [e.strip() for e in args.encodings.split(",") if e.strip()]
+    if not encs:
+        raise InputError("--encodings: give at least one encoding")
+    for e in encs:
+        api.check_encoding(e)
+    solver = parse_solver(args.solver)
+    out = api.compare(sc, encs, args.formulation, solver, args.time_limit)
+    if args.json:
+        print(json.dumps(_clean(out)))
+    else:
+        print(f"{sc.name}: {sc.formula}  (N = {sc.horizon}, formulation {args.formulation}, solver {solver})")
+        print_table(out["rows"])
+        if out["agree"]:
+            print("agree: yes")
+        else:
+            print("agree: NO")
+            for p in out["problems"]:
+                print("  " + p)
+    if not out["agree"]:
+        return EXIT_DISAGREE
+    return _exit_for(out["rows"])
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="footstep-ltl", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    s = sub.add_parser("solve", help="solve one scenario with one encoding")
+    _instance_args(s)
+    s.add_argument("--plot", help="draw the plan to FILE.png (or .pdf)")
+    s.set_defaults(func=cmd_solve)
+    c = sub.add_parser("compare", help="solve one scenario with several encodings and check they agree")
+    _instance_args(c, many_encodings=True)
+    c.set_defaults(func=cmd_compare)
+    return p
+
+
+def main(argv=None) -> int:
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            raise InputError("give a command: " + ", ".join(parser._subparsers._group_actions[0].choices))
+        return args.func(args)
+    except InputError as exc:
+        print(f"footstep-ltl: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("footstep-ltl: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

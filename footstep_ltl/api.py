@@ -1,0 +1,157 @@
+"""Python API: build, solve and compare instances; every reported plan is verified."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import time
+
+from . import formula as fl
+from .automata.product import ProductEncoding, ProductRelaxedEncoding
+from .encodings.direct import DirectEncoding
+from .encodings.direct_tight import DirectTightEncoding
+from .encodings.footstep import FORMULATIONS, build as build_footstep
+from .errors import InputError, TranslationTimeout
+from .scenario import Scenario, load
+from . import solvers
+from .verify import extract_plan, verify
+
+ENCODINGS = {cls.name: cls for cls in
+             (DirectEncoding, DirectTightEncoding, ProductEncoding, ProductRelaxedEncoding)}
+ENCODING_GROUPS = ("ltl", "automaton")
+#: agreement tolerance on objectives, on top of the solvers' reported gaps
+AGREE_RTOL = 1e-6
+
+
+@dataclass
+class Instance:
+    """A built instance: the footstep model with one encoding's rows, and its sizes."""
+
+    scenario: Scenario
+    formula: object
+    encoding: str
+    formulation: str
+    fm: object
+    facts: dict
+    build_seconds: float
+
+    @property
+    def model(self):
+        return self.fm.model
+
+
+def check_encoding(name: str) -> str:
+    if name not in ENCODINGS:
+        raise InputError(f"--encoding: unknown encoding {name!r} (choose from {', '.join(ENCODINGS)})")
+    return name
+
+
+def build(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
+          translate_time_limit: float | None = 60.0) -> Instance:
+    """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
+    check_encoding(encoding)
+    if formulation not in FORMULATIONS:
+        raise InputError(f"--formulation: unknown formulation {formulation!r} (tight or paper)")
+    f = scenario.parsed_formula()
+    t0 = time.perf_counter()
+    fm = build_footstep(scenario, formulation)
+    facts = ENCODINGS[encoding]().encode(fm, f, translate_time_limit=translate_time_limit) or {}
+    secs = time.perf_counter() - t0 - facts.get("translate_seconds", 0.0)
+    return Instance(scenario, f, encoding, formulation, fm, facts, max(0.0, secs))
+
+
+def size_row(inst: Instance) -> dict:
+    m = inst.model
+    return {"binaries": m.binaries, "continuous": m.continuous, "constraints": m.constraints,
+            "encoding_binaries": m.count("B", ENCODING_GROUPS),
+            "encoding_continuous": m.count("C", ENCODING_GROUPS),
+            "automaton_states": inst.facts.get("automaton_states"),
+            "automaton_transitions": inst.facts.get("automaton_transitions"),
+            "translate_seconds": inst.facts.get("translate_seconds", 0.0)}
+
+
+def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
+          solver: str = "scip", time_limit: float | None = None,
+          settings: dict | None = None, translate_time_limit: float | None = 60.0) -> dict:
+    """Solve one instance and verify its plan; returns one result row (a dict)."""
+    row = {"scenario": scenario.name, "formula": scenario.formula, "horizon": scenario.horizon,
+           "encoding": encoding, "formulation": formulation, "solver": solver}
+    try:
+        inst = build(scenario, encoding, formulation, translate_time_limit)
+    except TranslationTimeout as exc:
+        row.update(status="time_limit", message=f"translation: {exc}", objective=None,
+                   dual_bound=None, gap=None, trace=None, trace_ok=False, footsteps=None,
+                   build_seconds=None, solve_seconds=None, nodes=None)
+        return row
+    row.update(size_row(inst))
+    row["build_seconds"] = inst.build_seconds
+    res = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings)
+    row.update(status=res.status, objective=res.objective, dual_bound=res.dual_bound, gap=res.gap,
+               solve_seconds=res.solve_seconds, nodes=res.nodes, root_bound=res.root_bound,
+               solver_version=res.solver_version, message=res.message,
+               trace=None, trace_ok=False, footsteps=None, plan_ok=None)
+    if res.values is not None:
+        poses, trace = extract_plan(inst.fm, res.values)
+        chk = verify(scenario, inst.formula, poses, trace, res.objective)
+        row.update(trace=trace, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
+                   footsteps=[list(p) for p in poses], objective_check=chk["objective_check"])
+        if not chk["plan_ok"]:
+            row["status"] = "error"
+            row["message"] = "plan failed verification: " + "; ".join(chk["errors"])
+    elif res.status == "optimal":
+        row["status"] = "error"
+        row["message"] = "solver reported optimal without a solution"
+    return row
+
+
+def agree(rows: list[dict]) -> tuple[bool, list[str]]:
+    """Same status, objectives equal within AGREE_RTOL plus the reported gaps, every plan verified."""
+    problems = []
+    proven = [r for r in rows if r["status"] in ("optimal", "infeasible")]
+    for r in rows:
+        if r["status"] == "error":
+            problems.append(f"{r['encoding']}: error: {r.get('message', '')}")
+        if r["status"] == "optimal" and not r.get("trace_ok"):
+            problems.append(f"{r['encoding']}: plan's trace fails the checkers")
+    statuses = {r["status"] for r in proven}
+    if len(statuses) > 1:
+        problems.append("status differs: " + ", ".join(f"{r['encoding']}={r['status']}" for r in proven))
+    opt = [r for r in proven if r["status"] == "optimal"]
+    for a in opt:
+        for b in opt:
+            if a is b or a["encoding"] > b["encoding"]:
+                continue
+            tol = AGREE_RTOL * max(1.0, abs(a["objective"])) + _gap_abs(a) + _gap_abs(b)
+            if abs(a["objective"] - b["objective"]) > tol:
+                problems.append(f"objective differs: {a['encoding']}={a['objective']:.8g} "
+                                f"{b['encoding']}={b['objective']:.8g}")
+    # a time-limited incumbent below a proven optimum is also a contradiction
+    for r in rows:
+        if r["status"] == "time_limit" and r.get("objective") is not None:
+            for o in opt:
+                if r["objective"] < o["objective"] - AGREE_RTOL * max(1.0, abs(o["objective"])) - _gap_abs(o):
+                    problems.append(f"{r['encoding']} found {r['objective']:.8g}, below the optimum "
+                                    f"{o['objective']:.8g} proven by {o['encoding']}")
+            for o in proven:
+                if o["status"] == "infeasible":
+                    problems.append(f"{r['encoding']} found a plan, {o['encoding']} proved infeasibility")
+    return not problems, problems
+
+
+def _gap_abs(r) -> float:
+    if r.get("gap") is None or r.get("objective") is None:
+        return 0.0
+    return r["gap"] * max(1.0, abs(r["objective"]))
+
+
+def compare(scenario: Scenario, encodings=("direct", "direct-tight", "product", "product-relaxed"),
+            formulation: str = "tight", solver: str = "scip", time_limit: float | None = None,
+            settings: dict | None = None) -> dict:
+    """Solve the same instance with every encoding; {'agree': bool, 'problems': [...], 'rows': [...]}."""
+    for e in encodings:
+        check_encoding(e)
+    rows = [solve(scenario, e, formulation, solver, time_limit, settings) for e in encodings]
+    ok, problems = agree(rows)
+    return {"agree": ok, "problems": problems, "rows": rows}
+
+
+__all__ = ["ENCODINGS", "Instance", "build", "solve", "compare", "agree", "load", "size_row"]

@@ -1,0 +1,262 @@
+"""Scenarios as data: one TOML file each (format in README), read with ``tomllib``.
+
+A scenario fixes the region map, the two initial footsteps, the goal, the horizon N, the
+formula and the optional reachability and cost parameters (defaults: the paper's values).
+Malformed files raise :class:`InputError` with the file and the problem in one line.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+import math
+from importlib import resources
+from pathlib import Path
+import tomllib
+
+import numpy as np
+
+from .errors import InputError
+from . import formula as fl
+
+PAPER_OFFSETS = ((0.0, 0.1), (0.0, -0.8))
+PAPER_RADII = (0.55, 0.55)
+PAPER_MAX_TURN = math.pi / 8
+
+
+
+@dataclass(frozen=True)
+class Region:
+    """A convex polygon {p : A p <= b} with its vertices in counter-clockwise order."""
+
+    name: str
+    vertices: tuple[tuple[float, float], ...]
+    A: np.ndarray = field(repr=False, compare=False)
+    b: np.ndarray = field(repr=False, compare=False)
+
+    @staticmethod
+    def from_vertices(name: str, vertices, where: str) -> "Region":
+        pts = [tuple(map(float, v)) for v in vertices]
+        if len(pts) < 3:
+            raise InputError(f"{where}: region {name}: a polygon needs at least 3 vertices")
+        area2 = sum(pts[i][0] * pts[(i + 1) % len(pts)][1] - pts[(i + 1) % len(pts)][0] * pts[i][1]
+                    for i in range(len(pts)))
+        if abs(area2) < 1e-12:
+            raise InputError(f"{where}: region {name}: empty polygon (zero area)")
+        if area2 < 0:
+            pts.reverse()
+        n = len(pts)
+        A, b = [], []
+        for i in range(n):
+            (x0, y0), (x1, y1), (x2, y2) = pts[i], pts[(i + 1) % n], pts[(i + 2) % n]
+            cross = (x1 - x0) * (y2 - y1) - (y1 - y0) * (x2 - x1)
+            if cross < -1e-12:
+                raise InputError(f"{where}: region {name}: polygon is not convex")
+            # outward normal of edge (x0, y0) -> (x1, y1) for a counter-clockwise polygon
+            nx, ny = y1 - y0, -(x1 - x0)
+            norm = math.hypot(nx, ny)
+            if norm < 1e-12:
+                raise InputError(f"{where}: region {name}: repeated vertex")
+            A.append((nx / norm, ny / norm))
+            b.append((nx * x0 + ny * y0) / norm)
+        return Region(name, tuple(pts), np.array(A), np.array(b))
+
+    @staticmethod
+    def from_box(name: str, box, where: str) -> "Region":
+        xmin, xmax, ymin, ymax = box
+        if not (xmin < xmax and ymin < ymax):
+            raise InputError(f"{where}: region {name}: empty box {list(box)}")
+        return Region.from_vertices(name, [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)], where)
+
+    def contains(self, x: float, y: float, tol: float = 1e-6) -> bool:
+        return bool(np.all(self.A @ np.array([x, y]) <= self.b + tol))
+
+    def bbox(self) -> tuple[float, float, float, float]:
+        xs, ys = zip(*self.vertices)
+        return min(xs), max(xs), min(ys), max(ys)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    horizon: int
+    formula: str
+    goal: tuple[float, float, float]
+    start_left: tuple[float, float, float]
+    start_right: tuple[float, float, float]
+    regions: tuple[Region, ...]
+    offsets: tuple[tuple[float, float], ...] = PAPER_OFFSETS
+    radii: tuple[float, ...] = PAPER_RADII
+    max_turn: float = PAPER_MAX_TURN
+    goal_weight: tuple[float, float, float] = (300.0, 300.0, 300.0)
+    step_weight: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    source: str = ""
+
+    @property
+    def region_names(self) -> list[str]:
+        return [r.name for r in self.regions]
+
+    def region(self, name: str) -> Region:
+        return self.regions[self.region_names.index(name)]
+
+    def parsed_formula(self):
+        return fl.parse(self.formula, self.region_names, where=self.source or self.name)
+
+    def with_(self, formula: str | None = None, horizon: int | None = None,
+              goal: tuple[float, float, float] | None = None) -> "Scenario":
+        """The same scenario with another formula, horizon or goal (validated like the file)."""
+        where = self.source or self.name
+        out = self
+        if formula is not None:
+            fl.parse(formula, self.region_names, where="--formula")
+            out = replace(out, formula=formula)
+        if horizon is not None:
+            if horizon < 3:
+                raise InputError(f"--horizon: must be at least 3 (two fixed footsteps and one more), got {horizon}")
+            out = replace(out, horizon=int(horizon))
+        if goal is not None:
+            out = replace(out, goal=_vec(goal, 3, "--goal", where))
+        return out
+
+    def bounds_box(self) -> tuple[float, float, float, float]:
+        """Bounding box of the region map (every footstep lies in a region)."""
+        boxes = [r.bbox() for r in self.regions]
+        return (min(b[0] for b in boxes), max(b[1] for b in boxes),
+                min(b[2] for b in boxes), max(b[3] for b in boxes))
+
+
+def scenario_dir() -> Path:
+    """The shipped scenario files (bench/scenarios/, installed as package data)."""
+    return Path(str(resources.files("footstep_ltl.bench") / "scenarios"))
+
+
+_TOP = {"name", "description", "horizon", "formula", "goal", "start", "regions", "reachability", "cost"}
+_REQUIRED = {"name", "horizon", "formula", "goal", "start", "regions"}
+
+
+def _vec(value, n: int, key: str, where: str) -> tuple[float, ...]:
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise InputError(f"{where}: {key} must be a list of {n} numbers")
+    out = []
+    for v in value:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(f"{where}: {key} must be a list of {n} numbers, got {v!r}")
+        if not math.isfinite(v):
+            raise InputError(f"{where}: {key} contains a non-finite number ({v})")
+        out.append(float(v))
+    return tuple(out)
+
+
+def _table(data, key: str, allowed: set[str], where: str) -> dict:
+    if not isinstance(data, dict):
+        raise InputError(f"{where}: [{key}] must be a table")
+    unknown = sorted(set(data) - allowed)
+    if unknown:
+        raise InputError(f"{where}: unknown key(s) in [{key}]: {', '.join(unknown)}")
+    return data
+
+
+def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        raise InputError(f"{where}: unknown key(s): {', '.join(unknown)}")
+    missing = sorted(_REQUIRED - set(data))
+    if missing:
+        raise InputError(f"{where}: missing key(s): {', '.join(missing)}")
+    name = data["name"]
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{where}: name must be a non-empty string")
+    horizon = data["horizon"]
+    if isinstance(horizon, bool) or not isinstance(horizon, int):
+        raise InputError(f"{where}: horizon must be an integer")
+    if horizon < 3:
+        raise InputError(f"{where}: horizon must be at least 3 (two fixed footsteps and one more), got {horizon}")
+    if not isinstance(data["formula"], str):
+        raise InputError(f"{where}: formula must be a string")
+    goal = _vec(data["goal"], 3, "goal", where)
+    start = _table(data["start"], "start", {"left", "right"}, where)
+    if set(start) != {"left", "right"}:
+        raise InputError(f"{where}: [start] needs both left and right")
+    left = _vec(start["left"], 3, "start.left", where)
+    right = _vec(start["right"], 3, "start.right", where)
+
+    raw_regions = data["regions"]
+    if not isinstance(raw_regions, list) or not raw_regions:
+        raise InputError(f"{where}: regions must be a non-empty array of tables [[regions]]")
+    regions = []
+    for i, r in enumerate(raw_regions):
+        r = _table(r, f"regions[{i}]", {"name", "box", "vertices"}, where)
+        rname = r.get("name")
+        if not isinstance(rname, str) or not rname.isidentifier() or rname in ("true", "false"):
+            raise InputError(f"{where}: regions[{i}] needs a name usable as a proposition (got {rname!r})")
+        if ("box" in r) == ("vertices" in r):
+            raise InputError(f"{where}: region {rname}: give exactly one of box or vertices")
+        if "box" in r:
+            regions.append(Region.from_box(rname, _vec(r["box"], 4, f"region {rname} box", where), where))
+        else:
+            verts = r["vertices"]
+            if not isinstance(verts, list):
+                raise InputError(f"{where}: region {rname}: vertices must be a list of [x, y]")
+            regions.append(Region.from_vertices(
+                rname, [_vec(v, 2, f"region {rname} vertex", where) for v in verts], where))
+    names = [r.name for r in regions]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise InputError(f"{where}: duplicate region name(s): {', '.join(dup)}")
+
+    kw = {}
+    if "reachability" in data:
+        reach = _table(data["reachability"], "reachability", {"offsets", "radii", "max_turn"}, where)
+        if "offsets" in reach or "radii" in reach:
+            if not ("offsets" in reach and "radii" in reach):
+                raise InputError(f"{where}: [reachability] needs offsets and radii together")
+            offs = reach["offsets"]
+            if not isinstance(offs, list) or not offs:
+                raise InputError(f"{where}: reachability.offsets must be a non-empty list of [x, y]")
+            kw["offsets"] = tuple(_vec(o, 2, "reachability offset", where) for o in offs)
+            kw["radii"] = _vec(reach["radii"], len(offs), "reachability.radii", where)
+            if any(r <= 0 for r in kw["radii"]):
+                raise InputError(f"{where}: reachability.radii must be positive")
+        if "max_turn" in reach:
+            (mt,) = _vec([reach["max_turn"]], 1, "reachability.max_turn", where)
+            if mt <= 0:
+                raise InputError(f"{where}: reachability.max_turn must be positive")
+            kw["max_turn"] = mt
+    if "cost" in data:
+        cost = _table(data["cost"], "cost", {"goal_weight", "step_weight"}, where)
+        for key in ("goal_weight", "step_weight"):
+            if key in cost:
+                w = _vec(cost[key], 3, f"cost.{key}", where)
+                if any(v < 0 for v in w):
+                    raise InputError(f"{where}: cost.{key} must be non-negative")
+                kw[key] = w
+
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise InputError(f"{where}: description must be a string")
+    sc = Scenario(name=name, description=description, horizon=horizon, formula=data["formula"],
+                  goal=goal, start_left=left, start_right=right, regions=tuple(regions),
+                  source=where, **kw)
+    sc.parsed_formula()  # refuses a formula that does not parse or names no region
+    for foot, pose in (("left", left), ("right", right)):
+        if not any(r.contains(pose[0], pose[1]) for r in regions):
+            raise InputError(f"{where}: start.{foot} ({pose[0]}, {pose[1]}) lies in no region")
+    return sc
+
+
+def load(path: str | Path) -> Scenario:
+    """Load a scenario file; a bare name (e.g. ``paper-until``) looks in bench/scenarios/."""
+    p = Path(path)
+    if not p.exists() and not p.suffix and (scenario_dir() / f"{p.name}.toml").exists():
+        p = scenario_dir() / f"{p.name}.toml"
+    where = str(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise InputError(f"{where}: no such scenario file") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise InputError(f"{where}: cannot read scenario: {exc.__class__.__name__}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{where}: invalid TOML: {exc}") from None
+    return from_dict(data, where)

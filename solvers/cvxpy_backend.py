@@ -1,0 +1,100 @@
+"""cvxpy as a backend (``--solver cvxpy:NAME``): any installed cvxpy solver that takes
+mixed-integer SOCP (SCIP, GUROBI, ...), or a conic solver such as CLARABEL for a relaxation."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from .base import SolveResult, relative_gap
+
+
+def _matrix(exprs, n):
+    rows, cols, vals = [], [], []
+    for i, e in enumerate(exprs):
+        for v, a in e.coef.items():
+            rows.append(i)
+            cols.append(v)
+            vals.append(a)
+    A = sp.csr_matrix((vals, (rows, cols)), shape=(len(exprs), n))
+    return A, np.array([e.const for e in exprs])
+
+
+def to_cvxpy(model, relax: bool = False):
+    import cvxpy as cp
+
+    n = model.n_vars
+    ints = [i for i, t in enumerate(model.vtype) if t == "B"] if not relax else []
+    x = cp.Variable(n, integer=[(i,) for i in ints] if ints else False)
+    cons = []
+    lb, ub = np.array(model.lb), np.array(model.ub)
+    fin = np.isfinite(lb)
+    if fin.any():
+        cons.append(x[np.where(fin)[0]] >= lb[fin])
+    fin = np.isfinite(ub)
+    if fin.any():
+        cons.append(x[np.where(fin)[0]] <= ub[fin])
+    if model.rows:
+        A, c = _matrix([r.expr for r in model.rows], n)
+        lo = np.array([r.lo for r in model.rows]) - c
+        hi = np.array([r.hi for r in model.rows]) - c
+        eq = lo == hi
+        if eq.any():
+            cons.append(A[np.where(eq)[0]] @ x == lo[eq])
+        m = (~eq) & np.isfinite(lo)
+        if m.any():
+            cons.append(A[np.where(m)[0]] @ x >= lo[m])
+        m = (~eq) & np.isfinite(hi)
+        if m.any():
+            cons.append(A[np.where(m)[0]] @ x <= hi[m])
+    for q in model.quad_rows:
+        A, c = _matrix([np.sqrt(w) * e for w, e in q.terms], n)
+        R, d = _matrix([q.rhs], n)
+        cons.append(cp.sum_squares(A @ x + c) <= R @ x + d)
+    C, d0 = _matrix([model.objective], n)
+    prob = cp.Problem(cp.Minimize(C @ x + d0), cons)
+    return prob, x
+
+
+def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: bool = False) -> SolveResult:
+    import cvxpy as cp
+
+    name = solver.upper()
+    t0 = time.perf_counter()
+    prob, x = to_cvxpy(model, relax=relax)
+    kwargs = {}
+    if time_limit is not None:
+        if name == "SCIP":
+            kwargs["scip_params"] = {"limits/time": float(time_limit)}
+        elif name == "GUROBI":
+            kwargs["TimeLimit"] = float(time_limit)
+        elif name in ("CLARABEL", "ECOS", "SCS"):
+            pass
+    try:
+        prob.solve(solver=name, **kwargs)
+    except cp.error.SolverError as exc:
+        return SolveResult(status="error", solver=f"cvxpy:{name}", solver_version=cp.__version__,
+                           solve_seconds=time.perf_counter() - t0, message=str(exc).splitlines()[0])
+    st = prob.status
+    stats = prob.solver_stats
+    secs = stats.solve_time if stats and stats.solve_time is not None else time.perf_counter() - t0
+    res = SolveResult(status="error", solver=f"cvxpy:{name}",
+                      solver_version=f"cvxpy {cp.__version__}", solve_seconds=float(secs),
+                      nodes=getattr(stats, "num_iters", None) if stats else None)
+    if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        res.status = "optimal"
+    elif st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+        res.status = "infeasible"
+    elif st == cp.USER_LIMIT:
+        res.status = "time_limit"
+    else:
+        res.message = f"cvxpy status {st}"
+    if x.value is not None and res.status in ("optimal", "time_limit"):
+        res.values = [float(v) for v in x.value]
+        res.objective = float(prob.value) if prob.value is not None else None
+        if res.status == "optimal":
+            # cvxpy exposes no dual bound for mixed-integer problems; a proven optimum is its own
+            res.dual_bound = res.objective
+            res.gap = relative_gap(res.objective, res.dual_bound)
+    return res

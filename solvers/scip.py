@@ -1,0 +1,91 @@
+"""SCIP through pyscipopt: the default backend."""
+from __future__ import annotations
+
+import math
+
+import pyscipopt
+from pyscipopt.scip import ExprCons
+
+from .base import SolveResult, relative_gap
+
+#: settings measured on this model (measurements.md): the mpec heuristic and the aggregation
+#: separator cost more than they give; CPU clock; one thread (SCIP's default).
+DEFAULT_SETTINGS = {
+    "heuristics/mpec/freq": -1,
+    "separating/aggregation/freq": -1,
+    "timing/clocktype": 1,
+    "limits/gap": 1e-6,
+    # default 1e-6 lets the plan lean on the reachability circles: objectives of the same
+    # instance then spread by ~3e-6 relative across encodings; 1e-8 brings them within 1e-7
+    "numerics/feastol": 1e-8,
+}
+
+_STATUS = {"optimal": "optimal", "infeasible": "infeasible", "timelimit": "time_limit",
+           "gaplimit": "optimal"}
+
+
+def version() -> str:
+    return f"SCIP {pyscipopt.Model().version()} (pyscipopt {pyscipopt.__version__})"
+
+
+def to_scip(model, relax: bool = False):
+    """Build a pyscipopt model from the description; returns (scip model, variable list)."""
+    s = pyscipopt.Model()
+    s.hideOutput()
+    xs = []
+    for name, t, lb, ub in zip(model.names, model.vtype, model.lb, model.ub):
+        vtype = "B" if (t == "B" and not relax) else "C"
+        xs.append(s.addVar(name=name, vtype=vtype,
+                           lb=None if lb == -math.inf else lb,
+                           ub=None if ub == math.inf else ub))
+
+    def lin(e):
+        return pyscipopt.quicksum(a * xs[v] for v, a in e.coef.items() if a != 0.0)
+
+    for i, row in enumerate(model.rows):
+        lo = None if row.lo == -math.inf else row.lo - row.expr.const
+        hi = None if row.hi == math.inf else row.hi - row.expr.const
+        s.addCons(ExprCons(lin(row.expr), lhs=lo, rhs=hi), name=row.name or f"r{i}")
+    for i, q in enumerate(model.quad_rows):
+        expr = pyscipopt.quicksum(w * (lin(e) + e.const) * (lin(e) + e.const) for w, e in q.terms)
+        s.addCons(ExprCons(expr - lin(q.rhs), rhs=q.rhs.const), name=q.name or f"q{i}")
+    s.setObjective(lin(model.objective), "minimize")
+    if model.objective.const:
+        s.addObjoffset(model.objective.const)
+    return s, xs
+
+
+def solve(model, time_limit: float | None = None, settings: dict | None = None,
+          relax: bool = False, initial: list[float] | None = None) -> SolveResult:
+    s, xs = to_scip(model, relax=relax)
+    for key, val in {**DEFAULT_SETTINGS, **(settings or {})}.items():
+        s.setParam(key, val)
+    if time_limit is not None:
+        s.setParam("limits/time", float(time_limit))
+    if initial is not None:
+        sol = s.createSol()
+        for v, val in zip(xs, initial):
+            s.setSolVal(sol, v, val)
+        s.addSol(sol, free=True)
+    s.optimize()
+    raw = s.getStatus()
+    status = _STATUS.get(raw, "error")
+    res = SolveResult(status=status, solver="scip", solver_version=version(),
+                      solve_seconds=s.getSolvingTime(), nodes=s.getNNodes(),
+                      message="" if status != "error" else f"SCIP status {raw}")
+    if s.getNSols() > 0 and status != "infeasible":
+        best = s.getBestSol()
+        res.values = [s.getSolVal(best, v) for v in xs]
+        res.objective = s.getObjVal()
+    if status in ("optimal", "time_limit"):
+        db = s.getDualbound()
+        res.dual_bound = db if math.isfinite(db) else None
+        res.gap = relative_gap(res.objective, res.dual_bound)
+        try:
+            rb = s.getDualboundRoot()
+            res.root_bound = rb if math.isfinite(rb) else None
+        except Exception:  # pragma: no cover - older pyscipopt
+            res.root_bound = None
+    if status == "time_limit" and res.values is None:
+        res.message = "time limit before any feasible plan"
+    return res

@@ -1,0 +1,19 @@
+from pathlib import Path
+
+import pytest
+
+from footstep_ltl import load
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="session")
+def quad():
+    """A small test map on which horizons of 5 to 6 satisfy most formulas (solves < 1 s)."""
+    return load(DATA / "quad.toml")
+
+
+@pytest.fixture(scope="session")
+def until_small():
+    """The paper's map A at a horizon of 7 (the until scenario cut short)."""
+    return load("paper-until").with_(horizon=7)

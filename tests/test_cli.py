@@ -1,0 +1,132 @@
+"""The command line: JSON keys, exit codes, bad input refused in one line with exit code 2."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from footstep_ltl.bench.cli import main
+from footstep_ltl.scenario import scenario_dir
+
+DATA = Path(__file__).parent / "data"
+QUAD = str(DATA / "quad.toml")
+
+SOLVE_KEYS = {"scenario", "formula", "encoding", "formulation", "solver", "status", "objective",
+              "dual_bound", "gap", "build_seconds", "solve_seconds", "nodes", "binaries",
+              "continuous", "constraints", "trace", "trace_ok", "footsteps"}
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_solve_json_and_plot(capsys, tmp_path):
+    png = tmp_path / "plan.png"
+    code, out, _ = run(capsys, "solve", QUAD, "--formula", "R1 U R2", "--json", "--plot", str(png))
+    assert code == 0
+    row = json.loads(out)
+    assert SOLVE_KEYS <= set(row)
+    assert row["status"] == "optimal" and row["trace_ok"] is True
+    assert len(row["footsteps"]) == 6 and len(row["trace"]) == 6
+    assert png.stat().st_size > 10_000
+
+
+def test_solve_human_summary(capsys):
+    code, out, _ = run(capsys, "solve", QUAD, "--encoding", "product")
+    assert code == 0
+    assert "status optimal" in out and "trace verified: True" in out
+
+
+def test_infeasible_is_proven_exit_0(capsys):
+    code, out, _ = run(capsys, "solve", QUAD, "--formula", "F(R1 & R2)", "--json")
+    assert code == 0 and json.loads(out)["status"] == "infeasible"
+
+
+def test_time_limit_is_reported_as_such(capsys):
+    # the paper's until scenario does not close in 0.2 s: exit 1, never "optimal"
+    code, out, _ = run(capsys, "solve", "paper-until", "--time-limit", "0.2", "--json")
+    row = json.loads(out)
+    assert code == 1 and row["status"] == "time_limit"
+    if row["footsteps"] is not None:  # an incumbent, verified like any plan
+        assert row["trace_ok"] is True and row["gap"] is not None
+
+
+def test_compare_json(capsys):
+    code, out, _ = run(capsys, "compare", QUAD, "--formula", "(R1 | R4) U R2", "--json")
+    res = json.loads(out)
+    assert code == 0 and res["agree"] is True
+    assert [r["encoding"] for r in res["rows"]] == ["direct", "direct-tight", "product", "product-relaxed"]
+    for r in res["rows"]:
+        assert SOLVE_KEYS | {"encoding_binaries", "automaton_states", "automaton_transitions",
+                             "translate_seconds"} <= set(r)
+    assert res["rows"][2]["automaton_states"] >= 2
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    return str(p)
+
+
+GOOD = (DATA / "quad.toml").read_text()
+
+
+@pytest.mark.parametrize("mutate, message", [
+    (lambda s: s.replace('horizon = 6', ''), "missing key(s): horizon"),
+    (lambda s: 'colour = "red"\n' + s, "unknown key(s): colour"),
+    (lambda s: s.replace('horizon = 6', 'horizon = 2'), "horizon must be at least 3"),
+    (lambda s: s.replace('goal = [1.35, 0.3, 0.0]', 'goal = [nan, 0.3, 0.0]'), "non-finite"),
+    (lambda s: s.replace('formula = "F R4"', 'formula = "F (R4"'), "cannot parse"),
+    (lambda s: s.replace('formula = "F R4"', 'formula = "F R9"'), "R9 name no region"),
+    (lambda s: s.replace('vertices = [[1.05, 0.65], [1.6, 0.65], [1.6, 1.4], [1.05, 1.4]]',
+                         'vertices = [[1.05, 0.65], [1.6, 0.65], [1.2, 0.9], [1.05, 1.4]]'), "not convex"),
+    (lambda s: s.replace('vertices = [[1.05, 0.65], [1.6, 0.65], [1.6, 1.4], [1.05, 1.4]]',
+                         'vertices = [[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]]'), "empty polygon"),
+    (lambda s: s.replace('box = [0.0, 1.0, 0.0, 1.0]', 'box = [1.0, 0.0, 0.0, 1.0]'), "empty box"),
+    (lambda s: s.replace('[start]', '[start]\nmiddle = [0, 0, 0]'), "unknown key(s) in [start]"),
+    (lambda s: s.replace('horizon = 6', 'horizon = 6\n[[broken'), "invalid TOML"),
+])
+def test_bad_scenarios_refused(capsys, tmp_path, mutate, message):
+    path = _write(tmp_path, mutate(GOOD))
+    code, out, err = run(capsys, "solve", path)
+    assert code == 2
+    assert message in err and path in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["solve", QUAD, "--encoding", "nope"], "unknown encoding"),
+    (["solve", QUAD, "--formulation", "loose"], "unknown formulation"),
+    (["solve", QUAD, "--solver", "magic"], "unknown solver"),
+    (["solve", QUAD, "--solver", "cvxpy:NOTASOLVER"], "not installed"),
+    (["solve", QUAD, "--time-limit", "-1"], "positive"),
+    (["solve", QUAD, "--goal", "1,2"], "--goal"),
+    (["solve", QUAD, "--horizon", "x"], "integer"),
+    (["solve", QUAD, "--formula", "{a;b}"], "unsupported operator"),
+    (["compare", QUAD, "--encodings", "direct,bogus"], "unknown encoding"),
+    (["solve", "no/such/file.toml"], "no such scenario file"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_bad_flags_refused(capsys, argv, message):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and message in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_console_script_exit_code_and_no_traceback(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "footstep_ltl.bench.cli", "solve", QUAD, "--horizon", "1"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+
+
+def test_shipped_scenarios_load():
+    from footstep_ltl import load
+    names = sorted(p.stem for p in scenario_dir().glob("*.toml"))
+    assert {"paper-liveness", "paper-until", "paper-timed", "map-c-stride", "map-d-contact"} <= set(names)
+    for n in names:
+        load(n)
+    assert load("paper-timed").formula == "G[6:14] R2"
+    assert load("paper-liveness").horizon == 18 and load("paper-until").horizon == 13

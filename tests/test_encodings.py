@@ -1,0 +1,112 @@
+"""Every encoding, every operator, both formulations: the same optimum on small instances."""
+import pytest
+
+from footstep_ltl import api
+from footstep_ltl.encodings.footstep import build as build_footstep
+
+ALL = ("direct", "direct-tight", "product", "product-relaxed")
+
+
+def _agree(sc, formula, encodings=ALL, formulation="tight"):
+    out = api.compare(sc.with_(formula=formula), encodings, formulation)
+    assert out["agree"], out["problems"]
+    return out["rows"]
+
+
+# Each operator of Spot's LTL syntax at least once, on the 6-step test map.
+OPERATOR_FORMULAS = [
+    "F R4",                       # liveness shortcut
+    "G !R4",                      # safety shortcut with negation
+    "R1 U R2",                    # until
+    "(R1 | R4) U R2",             # disjunction inside until
+    "G(R4 -> X R2)",              # implication, weak next, G as an indicator (inside)
+    "F(R2 & X false)",            # weak next at the last position: R2 at the end
+    "F(R1 & X[!] R2)",            # strong next
+    "R2 R (R1 | R2)",             # release
+    "R1 W R4",                    # weak until
+    "R2 M (R1 | R2)",             # strong release
+    "(F R4) <-> (F R2)",          # equivalence
+    "(F R4) xor G(R1 | R2)",      # exclusive or
+    "GF R2",                      # repeated eventually
+    "FG R2",                      # persistence
+    "X X F[0:2] R2",              # bounded operator (Spot expands it)
+    "true",
+]
+
+
+@pytest.mark.parametrize("formula", OPERATOR_FORMULAS)
+def test_encodings_agree_on_every_operator(quad, formula):
+    rows = _agree(quad, formula)
+    assert all(r["status"] in ("optimal", "infeasible") for r in rows)
+    for r in rows:
+        if r["status"] == "optimal":
+            assert r["trace_ok"] and r["plan_ok"]
+
+
+def test_unsatisfiable_formula_all_infeasible(quad):
+    rows = _agree(quad, "F(R1 & R2)")  # two regions at one footstep: impossible
+    assert {r["status"] for r in rows} == {"infeasible"}
+
+
+def test_geometrically_infeasible_formula_all_infeasible(quad):
+    rows = _agree(quad, "F R3 & F R2")  # both far apart within 6 steps
+    assert {r["status"] for r in rows} == {"infeasible"}
+
+
+def test_true_adds_nothing(quad):
+    rows = _agree(quad, "true", ("direct", "direct-tight"))
+    assert [r["encoding_binaries"] for r in rows] == [0, 0]
+    base = build_footstep(quad.with_(formula="true")).model
+    assert rows[0]["constraints"] == base.constraints
+
+
+def test_rejecting_sink(quad):
+    # "never R4": the automaton's R4 transitions lead to a rejecting sink, which is dropped
+    rows = _agree(quad, "G !R4")
+    prod = [r for r in rows if r["encoding"] == "product"][0]
+    assert prod["automaton_states"] == 2 and "R4" not in prod["trace"]
+
+
+def test_strong_versus_weak_next_at_the_last_position(quad):
+    weak = _agree(quad, "F(R2 & X false)")   # X false holds only at the last position
+    strong = _agree(quad, "F(R2 & X[!] true)")  # X[!] true fails only there
+    assert weak[0]["trace"][-1] == "R2"
+    assert strong[0]["status"] == "optimal"
+    assert any(r == "R2" for r in strong[0]["trace"][:-1])
+    assert _agree(quad.with_(horizon=5), "G X[!] true")[0]["status"] == "infeasible"
+
+
+def test_proposition_absent_from_the_plan(quad):
+    rows = _agree(quad, "G !R3 & F R2")
+    assert all("R3" not in r["trace"] for r in rows)
+
+
+def test_formulations_agree(quad, until_small):
+    for sc, f in ((quad, "R1 U R2"), (quad, "F R4"), (until_small, "(R1 | R2) U R3")):
+        t = _agree(sc, f, ("direct", "product-relaxed"), "tight")
+        p = _agree(sc, f, ("direct", "product-relaxed"), "paper")
+        assert t[0]["status"] == p[0]["status"]
+        if t[0]["status"] == "optimal":
+            assert abs(t[0]["objective"] - p[0]["objective"]) <= 1e-6 * max(1, abs(t[0]["objective"])) \
+                + t[0]["gap"] * max(1, abs(t[0]["objective"])) + p[0]["gap"] * max(1, abs(p[0]["objective"]))
+
+
+@pytest.mark.parametrize("N", [5, 7])
+def test_binary_counts_are_what_the_encodings_predict(until_small, N):
+    sc = until_small.with_(horizon=N)
+    sizes = {e: api.size_row(api.build(sc, e)) for e in ALL}
+    assert sizes["direct"]["encoding_binaries"] == 3 * N - 2      # T (N), B (N-1), P_phi1 (N-1)
+    assert sizes["direct-tight"]["encoding_binaries"] == 0
+    assert sizes["product-relaxed"]["encoding_binaries"] == 0
+    assert sizes["direct-tight"]["encoding_continuous"] == 3 * N - 3   # no base-case variable
+    assert sizes["product"]["encoding_binaries"] > 0
+    assert sizes["product"]["automaton_states"] == 2
+
+
+def test_paper_formulation_keeps_every_row(until_small):
+    tight = api.build(until_small, "direct", "tight").model
+    paper = api.build(until_small, "direct", "paper").model
+    assert paper.binaries == tight.binaries
+    assert paper.constraints > tight.constraints
+    # the paper's constants: every big-M is 1000 and variables are only bounded below by -5
+    assert min(paper.lb[i] for i, g in enumerate(paper.group) if g == "footstep") == -5.0

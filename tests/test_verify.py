@@ -1,0 +1,50 @@
+"""The plan checker catches every kind of broken plan (so a passing check means something)."""
+import copy
+
+import spot
+
+from footstep_ltl import api
+from footstep_ltl.verify import check_geometry, verify
+
+
+def _plan(quad):
+    row = api.solve(quad.with_(formula="R1 U R2"), "direct-tight")
+    assert row["status"] == "optimal" and row["plan_ok"] and row["trace_ok"]
+    return row
+
+
+def test_checker_accepts_the_solver_plan_and_rejects_tampering(quad):
+    row = _plan(quad)
+    f = spot.formula("R1 U R2")
+    poses = [tuple(p) for p in row["footsteps"]]
+    ok = verify(quad, f, poses, row["trace"], row["objective"])
+    assert ok["plan_ok"] and ok["trace_ok"] and not ok["errors"]
+
+    # a footstep moved out of its region (and out of reach)
+    bad = copy.deepcopy(poses)
+    bad[3] = (bad[3][0] + 1.0, bad[3][1], bad[3][2])
+    errs = check_geometry(quad, bad, row["trace"])
+    assert any("outside its region" in e for e in errs)
+    assert any("reachability" in e for e in errs)
+
+    # too sharp a turn
+    bad = copy.deepcopy(poses)
+    bad[2] = (bad[2][0], bad[2][1], bad[2][2] + 0.5)
+    assert any("turn" in e for e in check_geometry(quad, bad, row["trace"]))
+
+    # a wrong objective
+    res = verify(quad, f, poses, row["trace"], row["objective"] + 0.01)
+    assert not res["plan_ok"] and any("objective" in e for e in res["errors"])
+
+    # a trace that violates the formula (R3 before R2): both checkers reject it
+    trace = list(row["trace"])
+    trace[2] = "R3"
+    res = verify(quad, f, poses, trace, row["objective"])
+    assert not res["trace_ok"]
+    assert any("LTLf evaluator" in e for e in res["errors"])
+    assert any("automaton" in e for e in res["errors"])
+
+    # the fixed start moved
+    bad = copy.deepcopy(poses)
+    bad[0] = (bad[0][0] + 0.01, bad[0][1], bad[0][2])
+    assert any("fixed start" in e for e in check_geometry(quad, bad, row["trace"]))
