@@ -190,6 +190,97 @@ def cmd_compare(args) -> int:
     return _exit_for(out["rows"])
 
 
+def _size(text: str):
+    try:
+        a, b = (int(v) for v in text.split(":"))
+    except ValueError:
+        raise InputError(f"--size: expected a:b (tree sizes), got {text!r}") from None
+    if not 1 <= a <= b:
+        raise InputError(f"--size: need 1 <= a <= b, got {text!r}")
+    return a, b
+
+
+def _encoding_list(text: str):
+    from .. import api
+    encs = [e.strip() for e in text.split(",") if e.strip()]
+    if not encs:
+        raise InputError("--encodings: give at least one encoding")
+    for e in encs:
+        api.check_encoding(e)
+    return encs
+
+
+def cmd_cross(args) -> int:
+    from .cross import cross
+    from ..solvers import parse_solver
+    sc = _load(args)
+    encs = _encoding_list(args.encodings)
+    solver = parse_solver(args.solver)
+    out = args.out or f"results/cross-{sc.name}.csv"
+    res = cross(sc, args.random, args.seed, args.size, encs, args.formulation, solver,
+                args.time_limit, out, quiet=args.quiet)
+    for d in res["disagreements"]:
+        print(f"DISAGREE on {d['formula']}")
+        for p in d["problems"]:
+            print("  " + p)
+        for r in d["rows"]:
+            print(f"    {r['encoding']}: {r['status']} objective {_fmt(r.get('objective'), '.8g')} "
+                  f"trace {' '.join(r['trace'] or []) or '-'} trace_ok {r.get('trace_ok')}")
+    c = res["counts"]
+    print(f"{len(res['formulas'])} formulas x {len(encs)} encodings on {sc.name} (N = {sc.horizon}, seed {args.seed}): "
+          f"{c['satisfiable']} satisfiable, {c['unsatisfiable']} unsatisfiable, {c['time_limit']} time-limited, "
+          f"{c['disagree']} disagreements; table {out}")
+    if c["disagree"]:
+        return EXIT_DISAGREE
+    return EXIT_UNPROVEN if c["time_limit"] else EXIT_PROVEN
+
+
+def cmd_bench(args) -> int:
+    from . import harness
+    from .table import read, write_parquet
+    suite = harness.load_suite(args.suite, args.repeat, args.time_limit)
+    if suite.kind == "cross":
+        c = suite.cross
+        from .cross import cross
+        from ..scenario import load
+        sc = load(c["scenario"]).with_(horizon=c.get("horizon"))
+        out = args.out or f"results/{suite.name}.csv"
+        res = cross(sc, c.get("random", 100), c.get("seed", 1), tuple(c.get("size", [5, 15])),
+                    c.get("encodings", list(harness.DEFAULT_ENCODINGS)), "tight", "scip",
+                    args.time_limit or c.get("time_limit"), out, quiet=args.quiet)
+        cnt = res["counts"]
+        print(f"{suite.name}: {cnt}; table {out}")
+        return EXIT_DISAGREE if cnt["disagree"] else EXIT_PROVEN
+    out = args.out or f"results/{suite.name}.csv"
+    rows = harness.run_runs(suite.runs, out, jobs=args.jobs, cluster=args.cluster,
+                            resume=args.resume, quiet=args.quiet)
+    df = read(out)
+    print(f"{suite.name}: {len(rows)} runs this time, {len(df)} rows in {out}")
+    cols = [("case", "24"), ("formulation", "6"), ("repeat", ">3d")] + COMPARE_COLUMNS[:4] + \
+        [("encoding_binaries", ">6d"), ("binaries", ">6d"), ("solve_seconds", ">8.2f"), ("trace_ok", ">5")]
+    print_table(rows, cols)
+    pq = write_parquet(out)
+    if pq:
+        print(f"also {pq}")
+    bad = harness.group_agreement(df.to_dict("records"))
+    for key, problems in bad:
+        print(f"DISAGREE in {key}: " + "; ".join(problems))
+    if bad:
+        return EXIT_DISAGREE
+    return _exit_for(rows)
+
+
+def cmd_figures(args) -> int:
+    from pathlib import Path
+    from .figures import draw_all
+    if not Path(args.table).exists():
+        raise InputError(f"{args.table}: no such table")
+    paths = draw_all(args.table, args.out)
+    for p in paths:
+        print(p)
+    return EXIT_PROVEN
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="footstep-ltl", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -200,6 +291,32 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("compare", help="solve one scenario with several encodings and check they agree")
     _instance_args(c, many_encodings=True)
     c.set_defaults(func=cmd_compare)
+
+    x = sub.add_parser("cross", help="cross-check encodings on random formulas")
+    _instance_args(x, many_encodings=True)
+    x.add_argument("--random", type=_int_at_least("--random", 1), required=True, help="number of formulas")
+    x.add_argument("--seed", type=_int_at_least("--seed", 0), required=True)
+    x.add_argument("--size", type=_size, default=(5, 15), help="formula tree sizes a:b")
+    x.add_argument("--out", help="CSV table (default results/cross-NAME.csv)")
+    x.add_argument("--quiet", action="store_true", help="no progress bar")
+    x.set_defaults(func=cmd_cross)
+
+    b = sub.add_parser("bench", help="run a benchmark suite (bench/suites/NAME.toml)")
+    b.add_argument("suite")
+    b.add_argument("--out", help="CSV table (default results/SUITE.csv)")
+    b.add_argument("--repeat", type=_int_at_least("--repeat", 1))
+    b.add_argument("--time-limit", type=_positive("--time-limit"))
+    b.add_argument("--jobs", type=_int_at_least("--jobs", 1), default=1,
+                   help="parallel local processes (timings then disturb each other)")
+    b.add_argument("--cluster", help="address of a running Dask distributed scheduler")
+    b.add_argument("--resume", action="store_true", help="skip runs already in the table")
+    b.add_argument("--quiet", action="store_true", help="no progress bar")
+    b.set_defaults(func=cmd_bench)
+
+    g = sub.add_parser("figures", help="draw every figure from a saved table")
+    g.add_argument("table")
+    g.add_argument("--out", default="results/figures")
+    g.set_defaults(func=cmd_figures)
     return p
 
 

@@ -71,8 +71,14 @@ def size_row(inst: Instance) -> dict:
 
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
           solver: str = "scip", time_limit: float | None = None,
-          settings: dict | None = None, translate_time_limit: float | None = 60.0) -> dict:
-    """Solve one instance and verify its plan; returns one result row (a dict)."""
+          settings: dict | None = None, translate_time_limit: float | None = 60.0,
+          relaxation: bool = True) -> dict:
+    """Solve one instance and verify its plan; returns one result row (a dict).
+
+    With ``relaxation`` the row also carries the continuous relaxation's optimum of exactly
+    the model the solver got (every binary relaxed to [0, 1], same backend, integrality
+    dropped), SCIP's root dual bound, and both gaps to the optimum when it is known.
+    """
     row = {"scenario": scenario.name, "formula": scenario.formula, "horizon": scenario.horizon,
            "encoding": encoding, "formulation": formulation, "solver": solver}
     try:
@@ -88,7 +94,9 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tigh
     row.update(status=res.status, objective=res.objective, dual_bound=res.dual_bound, gap=res.gap,
                solve_seconds=res.solve_seconds, nodes=res.nodes, root_bound=res.root_bound,
                solver_version=res.solver_version, message=res.message,
-               trace=None, trace_ok=False, footsteps=None, plan_ok=None)
+               trace=None, trace_ok=False, footsteps=None, plan_ok=None,
+               solver_vars=res.extra.get("solver_vars"),
+               solver_constraints=res.extra.get("solver_constraints"))
     if res.values is not None:
         poses, trace = extract_plan(inst.fm, res.values)
         chk = verify(scenario, inst.formula, poses, trace, res.objective)
@@ -100,7 +108,29 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tigh
     elif res.status == "optimal":
         row["status"] = "error"
         row["message"] = "solver reported optimal without a solution"
+    if relaxation:
+        row.update(relaxation_row(inst, solver, time_limit, settings, row))
     return row
+
+
+def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> dict:
+    """Relaxation strength: the relaxed model's optimum and the root bound, with their gaps."""
+    rel = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings, relax=True)
+    bound = rel.objective if rel.status == "optimal" else (math.inf if rel.status == "infeasible" else None)
+    out = {"relaxation_bound": bound, "relaxation_status": rel.status,
+           "relaxation_seconds": rel.solve_seconds,
+           "relaxation_solver": f"{solver} (integrality dropped)",
+           "relaxation_vars": rel.extra.get("solver_vars"),
+           "relaxation_constraints": rel.extra.get("solver_constraints"),
+           "relaxation_gap": None, "root_gap": None}
+    opt = row.get("objective") if row.get("status") == "optimal" else None
+    if opt is not None:
+        scale = max(1.0, abs(opt))
+        if bound is not None and math.isfinite(bound):
+            out["relaxation_gap"] = (opt - bound) / scale
+        if row.get("root_bound") is not None:
+            out["root_gap"] = (opt - row["root_bound"]) / scale
+    return out
 
 
 def agree(rows: list[dict]) -> tuple[bool, list[str]]:

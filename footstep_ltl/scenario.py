@@ -117,6 +117,17 @@ class Scenario:
             out = replace(out, goal=_vec(goal, 3, "--goal", where))
         return out
 
+    def to_dict(self) -> dict:
+        """The scenario in the file format (regions as vertices); from_dict(to_dict()) == self."""
+        return {"name": self.name, "description": self.description, "horizon": self.horizon,
+                "formula": self.formula, "goal": list(self.goal),
+                "start": {"left": list(self.start_left), "right": list(self.start_right)},
+                "regions": [{"name": r.name, "vertices": [list(v) for v in r.vertices]}
+                            for r in self.regions],
+                "reachability": {"offsets": [list(o) for o in self.offsets],
+                                 "radii": list(self.radii), "max_turn": self.max_turn},
+                "cost": {"goal_weight": list(self.goal_weight), "step_weight": list(self.step_weight)}}
+
     def bounds_box(self) -> tuple[float, float, float, float]:
         """Bounding box of the region map (every footstep lies in a region)."""
         boxes = [r.bbox() for r in self.regions]

@@ -67,12 +67,13 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
         for v, val in zip(xs, initial):
             s.setSolVal(sol, v, val)
         s.addSol(sol, free=True)
+    sizes = {"solver_vars": s.getNVars(), "solver_constraints": s.getNConss()}
     s.optimize()
     raw = s.getStatus()
     status = _STATUS.get(raw, "error")
     res = SolveResult(status=status, solver="scip", solver_version=version(),
                       solve_seconds=s.getSolvingTime(), nodes=s.getNNodes(),
-                      message="" if status != "error" else f"SCIP status {raw}")
+                      message="" if status != "error" else f"SCIP status {raw}", extra=sizes)
     if s.getNSols() > 0 and status != "infeasible":
         best = s.getBestSol()
         res.values = [s.getSolVal(best, v) for v in xs]

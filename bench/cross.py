@@ -1,0 +1,68 @@
+"""Cross-checking encodings on random formulas, like Spot's ltlcross for MIP encodings.
+
+Formulas come from Spot's ``randltl`` over the scenario's region propositions, reproducible
+from the seed, never passed through Spot's simplifier (its rules are for infinite words and
+change LTLf meaning). Every formula is solved by every encoding on the same instance; any
+difference of status or objective, or a plan whose trace fails the checkers, is a disagreement.
+"""
+from __future__ import annotations
+
+import spot
+
+from .. import api
+from .harness import execute, _progress
+from .table import CsvAppender
+
+#: randltl priorities: every LTL operator this project encodes (strong next comes from !X)
+PRIORITIES = {"ap": 3, "false": 1, "true": 1, "not": 1, "F": 1, "G": 1, "X": 1, "equiv": 1,
+              "implies": 1, "xor": 1, "R": 1, "U": 1, "W": 1, "M": 1, "and": 1, "or": 1}
+
+
+def random_formulas(props, k: int, seed: int, size=(5, 15)) -> list[str]:
+    # Spot's priority parser writes into the string it is given (it tokenises the buffer in
+    # place), so a shared constant string is corrupted after its first use: build a new one.
+    priorities = ",".join(f"{op}={w}" for op, w in PRIORITIES.items())
+    gen = spot.randltl(list(props), k, seed=seed, tree_size=tuple(size), simplify=0,
+                       ltl_priorities=priorities)
+    return [str(f) for f in gen]
+
+
+def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, formulation="tight",
+          solver="scip", time_limit=None, out=None, quiet=False, formulas=None) -> dict:
+    """Run the cross-check; returns {'rows', 'disagreements', 'counts'}; rows appended to ``out``."""
+    encodings = list(encodings)
+    formulas = formulas if formulas is not None else random_formulas(scenario.region_names, k, seed, size)
+    table = CsvAppender(out) if out else None
+    rows, disagreements = [], []
+    counts = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}
+    bar = _progress(len(formulas), quiet)
+    try:
+        for i, text in enumerate(formulas):
+            sc = scenario.with_(formula=text)
+            bar.set_description_str(f"formula {i + 1}: {text[:40]}")
+            group = []
+            for e in encodings:
+                run = {"suite": "cross", "case": f"{scenario.name}#{i}", "encoding": e,
+                       "formulation": formulation, "repeat": 0, "solver": solver,
+                       "time_limit": time_limit, "seed": seed, "scenario_data": sc.to_dict()}
+                group.append(execute(run))
+            ok, problems = api.agree(group)
+            for r in group:
+                r.update(formula=text, agree=ok, problems=problems, formula_index=i)
+                if table:
+                    table.append(r)
+            rows += group
+            statuses = {r["status"] for r in group}
+            if not ok:
+                counts["disagree"] += 1
+                disagreements.append({"formula": text, "problems": problems, "rows": group})
+            elif "time_limit" in statuses:
+                counts["time_limit"] += 1
+            elif statuses == {"optimal"}:
+                counts["satisfiable"] += 1
+            elif statuses == {"infeasible"}:
+                counts["unsatisfiable"] += 1
+            bar.update(1)
+    finally:
+        bar.close()
+    return {"rows": rows, "disagreements": disagreements, "counts": counts, "formulas": formulas}

@@ -1,0 +1,155 @@
+"""Figures drawn from a saved results table only (never by solving): column-width PNG and PDF."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..scenario import from_dict  # noqa: E402
+from .plot import draw_plan  # noqa: E402
+from .table import read  # noqa: E402
+
+WIDTH = 3.5  # inches: one IEEE column
+ORDER = ["direct", "direct-tight", "product", "product-relaxed"]
+MARKERS = {"direct": "o", "direct-tight": "s", "product": "^", "product-relaxed": "v"}
+PROVEN = ("optimal", "infeasible")
+
+plt.rcParams.update({"font.size": 7, "axes.labelsize": 7, "legend.fontsize": 6,
+                     "xtick.labelsize": 6, "ytick.labelsize": 6, "axes.titlesize": 7})
+
+
+def _encodings(df):
+    return [e for e in ORDER if e in set(df["encoding"])] + sorted(set(df["encoding"]) - set(ORDER))
+
+
+def _save(fig, out: Path, name: str) -> list[Path]:
+    paths = []
+    fig.tight_layout()
+    for ext in ("png", "pdf"):
+        p = out / f"{name}.{ext}"
+        fig.savefig(p, dpi=200)
+        paths.append(p)
+    plt.close(fig)
+    return paths
+
+
+def time_vs_horizon(df, out):
+    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+    for e in _encodings(df):
+        d = df[df["encoding"] == e].groupby("horizon")["solve_seconds"].median()
+        ax.plot(d.index, d.values, marker=MARKERS.get(e, "."), ms=3, lw=0.8, label=e)
+        lim = df[(df["encoding"] == e) & (df["status"] == "time_limit")]
+        if len(lim):
+            ax.plot(lim["horizon"], lim["solve_seconds"], "x", color="gray", ms=4)
+    ax.set_yscale("log")
+    ax.set_xlabel("horizon N (footsteps)")
+    ax.set_ylabel("solve time (s, CPU)")
+    ax.legend()
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, out, "time-vs-horizon")
+
+
+def binaries_vs_horizon(df, out):
+    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+    for e in _encodings(df):
+        d = df[df["encoding"] == e].groupby("horizon")[["binaries", "encoding_binaries"]].median()
+        ax.plot(d.index, d["binaries"], marker=MARKERS.get(e, "."), ms=3, lw=0.8, label=f"{e} (total)")
+    ax.set_xlabel("horizon N (footsteps)")
+    ax.set_ylabel("binary variables")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    return _save(fig, out, "binaries-vs-horizon")
+
+
+def cactus(df, out):
+    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+    for e in _encodings(df):
+        t = np.sort(df[(df["encoding"] == e) & df["status"].isin(PROVEN)]["solve_seconds"].to_numpy())
+        if len(t):
+            ax.step(t, np.arange(1, len(t) + 1), where="post", lw=0.9, label=e)
+    ax.set_xscale("log")
+    ax.set_xlabel("time limit (s, CPU)")
+    ax.set_ylabel("instances solved")
+    ax.legend()
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, out, "cactus")
+
+
+def time_breakdown(df, out):
+    cases = list(dict.fromkeys(df["case"]))
+    encs = _encodings(df)
+    fig, axes = plt.subplots(1, len(cases), figsize=(WIDTH * max(1, len(cases)) / 1.6, 2.4), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        d = df[df["case"] == case].groupby("encoding")[["translate_seconds", "build_seconds", "solve_seconds"]].median()
+        d = d.reindex([e for e in encs if e in d.index]).fillna(0.0)
+        bottom = np.zeros(len(d))
+        for col, lab in (("translate_seconds", "translation"), ("build_seconds", "build"), ("solve_seconds", "solve")):
+            ax.bar(range(len(d)), d[col], bottom=bottom, label=lab)
+            bottom += d[col].to_numpy()
+        ax.set_xticks(range(len(d)), d.index, rotation=35, ha="right")
+        ax.set_title(case)
+        ax.set_ylabel("seconds (CPU)")
+    axes[0][0].legend()
+    return _save(fig, out, "time-breakdown")
+
+
+def relaxation_gaps(df, out):
+    if "relaxation_gap" not in df.columns:
+        return []
+    cases = list(dict.fromkeys(df["case"]))
+    encs = _encodings(df)
+    fig, ax = plt.subplots(figsize=(WIDTH * max(1.0, len(cases) / 2), 2.4))
+    width = 0.8 / (2 * len(encs))
+    for j, e in enumerate(encs):
+        d = df[df["encoding"] == e].groupby("case")[["relaxation_gap", "root_gap"]].median().reindex(cases)
+        x = np.arange(len(cases)) + (2 * j) * width - 0.4 + width / 2
+        ax.bar(x, d["relaxation_gap"], width, label=f"{e}: relaxation", color=f"C{j}")
+        ax.bar(x + width, d["root_gap"], width, label=f"{e}: root", color=f"C{j}", alpha=0.45)
+    ax.set_xticks(range(len(cases)), cases)
+    ax.set_ylabel("gap to optimum (relative)")
+    ax.legend(ncol=2)
+    ax.grid(alpha=0.3, axis="y")
+    paths = _save(fig, out, "relaxation-gaps")
+    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+    for e in encs:
+        d = df[(df["encoding"] == e) & (df["status"] == "optimal")]
+        ax.plot(d["relaxation_gap"], d["solve_seconds"], MARKERS.get(e, "."), ms=4, label=e, alpha=0.8)
+        ax.plot(d["root_gap"], d["solve_seconds"], MARKERS.get(e, "."), ms=4, mfc="none", alpha=0.6,
+                color=ax.lines[-1].get_color())
+    ax.set_yscale("log")
+    ax.set_xlabel("gap to optimum (filled: relaxation, hollow: root)")
+    ax.set_ylabel("solve time (s, CPU)")
+    ax.legend()
+    ax.grid(alpha=0.3, which="both")
+    return paths + _save(fig, out, "time-vs-relaxation-gap")
+
+
+def plans(df, out):
+    paths = []
+    have = df[df["footsteps"].notna()] if "footsteps" in df.columns else df.iloc[0:0]
+    for case, d in have.groupby("case", sort=False):
+        d = d.sort_values("objective")
+        r = d.iloc[0]
+        sc = from_dict(r["scenario_data"], case)
+        fig = draw_plan(sc, r["footsteps"], r["trace"],
+                        title=f"{case}: {sc.formula}\n{r['encoding']}, cost {r['objective']:.4f} ({r['status']})")
+        paths += _save(fig, out, f"plan-{case}")
+    return paths
+
+
+FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxation_gaps, plans)
+
+
+def draw_all(table: str | Path, out: str | Path) -> list[Path]:
+    """Every figure of a saved table into ``out``; returns the files written."""
+    df = read(table)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for fig in FIGURES:
+        paths += fig(df, out)
+    return paths

@@ -1,0 +1,207 @@
+"""The benchmark harness: suites (TOML data) expanded into runs, executed sequentially (default),
+in local processes (``--jobs``) or on a Dask distributed scheduler (``--cluster``), each
+finished row appended to the table at once.
+
+A run is one (case, encoding, formulation, repeat): one solve of one instance, verified, with
+every figure of ``compare`` plus where and how it was measured.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+import math
+from pathlib import Path
+import sys
+import tomllib
+
+from .. import api
+from ..errors import InputError
+from ..scenario import from_dict, load
+from .. import solvers
+from . import generate
+from .table import CsvAppender, done_keys, machine, now
+
+DEFAULT_ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
+
+
+def suite_dir() -> Path:
+    return Path(str(resources.files("footstep_ltl.bench") / "suites"))
+
+
+@dataclass
+class Suite:
+    name: str
+    description: str
+    runs: list[dict]
+    kind: str = "bench"          # or "cross": the random suite gives cross-check settings
+    cross: dict | None = None
+
+
+_SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
+               "settings", "cases", "cross"}
+_CASE_KEYS = {"name", "scenario", "formula", "horizon", "horizons", "goal", "encodings",
+              "formulations", "generator", "regions", "family", "size", "time_limit", "settings"}
+
+
+def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = None) -> Suite:
+    """A suite by name (bench/suites/NAME.toml) or path, expanded into runs."""
+    p = Path(spec)
+    if not p.exists():
+        p = suite_dir() / f"{spec}.toml"
+    if not p.exists():
+        names = ", ".join(sorted(q.stem for q in suite_dir().glob("*.toml")))
+        raise InputError(f"{spec}: no such suite (shipped: {names})")
+    where = str(p)
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{where}: invalid TOML: {exc}") from None
+    unknown = sorted(set(data) - _SUITE_KEYS)
+    if unknown:
+        raise InputError(f"{where}: unknown key(s): {', '.join(unknown)}")
+    name = data.get("name", p.stem)
+    if "cross" in data:
+        return Suite(name, data.get("description", ""), [], "cross", data["cross"])
+    reps = repeat if repeat is not None else int(data.get("repeat", 1))
+    tl = time_limit if time_limit is not None else data.get("time_limit")
+    solver = solvers.parse_solver(data.get("solver", "scip"))
+    runs = []
+    for i, case in enumerate(data.get("cases", [])):
+        unknown = sorted(set(case) - _CASE_KEYS)
+        if unknown:
+            raise InputError(f"{where}: cases[{i}]: unknown key(s): {', '.join(unknown)}")
+        for sc, cname in _expand_case(case, where, i):
+            encs = case.get("encodings", data.get("encodings", list(DEFAULT_ENCODINGS)))
+            for e in encs:
+                api.check_encoding(e)
+            for form in case.get("formulations", data.get("formulations", ["tight"])):
+                for rep in range(reps):
+                    for e in encs:
+                        runs.append({"suite": name, "case": cname, "encoding": e, "formulation": form,
+                                     "repeat": rep, "solver": solver,
+                                     "time_limit": case.get("time_limit", tl),
+                                     "settings": {**data.get("settings", {}), **case.get("settings", {})},
+                                     "scenario_data": sc.to_dict()})
+    if not runs:
+        raise InputError(f"{where}: the suite has no cases")
+    return Suite(name, data.get("description", ""), runs)
+
+
+def _expand_case(case: dict, where: str, i: int):
+    """(scenario, case name) pairs of one [[cases]] entry."""
+    if "generator" in case:
+        if case["generator"] != "stones":
+            raise InputError(f"{where}: cases[{i}]: unknown generator {case['generator']!r} (stones)")
+        for n in _as_list(case.get("regions", [5])):
+            for N in _as_list(case.get("horizons", case.get("horizon", 12))):
+                fam = case.get("family", "eventually-sequence")
+                d = int(case.get("size", 2))
+                data = generate.stones(int(n), int(N), generate.family(fam, int(n), d, int(N)))
+                yield from_dict(data, f"{where}: cases[{i}]"), f"{fam}-{d}-stones{n}-N{N}"
+        return
+    if "scenario" not in case:
+        raise InputError(f"{where}: cases[{i}] needs a scenario (or a generator)")
+    base = load(case["scenario"])
+    for N in _as_list(case.get("horizons", case.get("horizon"))):
+        sc = base.with_(formula=case.get("formula"), horizon=N,
+                        goal=tuple(case["goal"]) if "goal" in case else None)
+        cname = case.get("name", base.name)
+        if "horizons" in case:
+            cname = f"{cname}-N{sc.horizon}"
+        yield sc, cname
+
+
+def _as_list(v):
+    return v if isinstance(v, list) else [v]
+
+
+def execute(run: dict) -> dict:
+    """One run: solve and verify; returns the table row. Top-level so processes and Dask
+    workers can call it."""
+    sc = from_dict(run["scenario_data"], run["case"])
+    start = now()
+    row = api.solve(sc, run["encoding"], run["formulation"], run["solver"], run["time_limit"],
+                    settings=run.get("settings") or None)
+    meta = {k: run[k] for k in ("suite", "case", "repeat")}
+    meta.update(machine())
+    meta.update(start_time=start, time_limit=run["time_limit"], threads=1,
+                jobs=run.get("jobs", 1), seed=run.get("seed"),
+                solver_name=run["solver"], settings=str(run.get("settings") or {}),
+                scenario_data=run["scenario_data"])
+    return {**meta, **row}
+
+
+def _progress(total: int, quiet: bool):
+    from tqdm import tqdm
+    return tqdm(total=total, disable=quiet or not sys.stderr.isatty(), unit="run",
+                dynamic_ncols=True, file=sys.stderr)
+
+
+def run_runs(runs: list[dict], out: str | Path, jobs: int = 1, cluster: str | None = None,
+             resume: bool = False, quiet: bool = False) -> list[dict]:
+    """Execute runs, appending each finished row to ``out``; returns the rows of this call."""
+    if resume:
+        have = done_keys(out)
+        runs = [r for r in runs if _key(r) not in have]
+    for r in runs:
+        r["jobs"] = jobs if cluster is None else f"dask:{cluster}"
+    table = CsvAppender(out)
+    rows = []
+    bar = _progress(len(runs), quiet)
+
+    def finish(row):
+        table.append(row)
+        rows.append(row)
+        bar.set_postfix_str(f"{row['case']} {row['encoding']}: {row['status']}")
+        bar.update(1)
+
+    try:
+        if cluster is not None:
+            from dask.distributed import Client, as_completed
+            with Client(cluster) as client:
+                futures = client.map(execute, runs, pure=False)
+                for fut in as_completed(futures):
+                    finish(fut.result())
+        elif jobs > 1:
+            from concurrent.futures import ProcessPoolExecutor, as_completed as done
+            with ProcessPoolExecutor(jobs) as pool:
+                futs = {pool.submit(execute, r): r for r in runs}
+                for fut in done(futs):
+                    finish(fut.result())
+        else:
+            for r in runs:
+                bar.set_description_str(f"{r['case']} {r['encoding']}")
+                finish(execute(r))
+    finally:
+        bar.close()
+    return rows
+
+
+def _key(run: dict) -> tuple:
+    return (str(run["suite"]), str(run["case"]), str(run["encoding"]), str(run["formulation"]),
+            str(run["repeat"]))
+
+
+def group_agreement(rows: list[dict], by=("suite", "case", "formulation", "repeat")) -> list[tuple]:
+    """(group key, problems) for each group of rows whose encodings disagree."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault(tuple(r.get(k) for k in by), []).append(r)
+    bad = []
+    for key, rs in groups.items():
+        ok, problems = api.agree(rs)
+        if not ok:
+            bad.append((key, problems))
+    return bad
+
+
+def summary_lines(rows: list[dict]) -> list[str]:
+    by = {}
+    for r in rows:
+        by.setdefault(r["status"], 0)
+        by[r["status"]] += 1
+    return [", ".join(f"{k} {v}" for k, v in sorted(by.items()))]
+
+
+def fmt_seconds(s) -> str:
+    return "-" if s is None or (isinstance(s, float) and math.isnan(s)) else f"{s:.2f}"

@@ -1,0 +1,114 @@
+"""Result tables: one row per run, appended to CSV as each run finishes (nothing finished is
+lost on interruption), read back with pandas; Parquet beside the CSV when pyarrow is there."""
+from __future__ import annotations
+
+from datetime import datetime, timezone
+import csv
+import json
+import math
+import os
+from pathlib import Path
+import platform
+from functools import lru_cache
+
+import pandas as pd
+
+#: columns stored as JSON text in CSV
+JSON_COLUMNS = ("trace", "footsteps", "scenario_data", "problems")
+
+#: identity of a run, for --resume
+KEY_COLUMNS = ("suite", "case", "encoding", "formulation", "repeat")
+
+
+@lru_cache(maxsize=1)
+def machine() -> dict:
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    import spot
+    return {"machine": f"{cpu} ({os.cpu_count()} cores)", "cpu_model": cpu, "cores": os.cpu_count(),
+            "python_version": platform.python_version(), "spot_version": spot.version()}
+
+
+def now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def _cell(v):
+    if isinstance(v, (list, tuple, dict)):
+        return json.dumps(v)
+    if isinstance(v, float) and not math.isfinite(v):
+        return "inf" if v > 0 else ("-inf" if v < 0 else "")
+    if v is None:
+        return ""
+    return v
+
+
+class CsvAppender:
+    """Appends rows to a CSV file, one flushed line per row; new columns extend the header by
+    rewriting the file once (rare: the first row fixes nearly all of them)."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.columns: list[str] = []
+        if self.path.exists() and self.path.stat().st_size > 0:
+            with open(self.path, newline="") as fh:
+                self.columns = next(csv.reader(fh), [])
+
+    def append(self, row: dict) -> None:
+        new = [k for k in row if k not in self.columns]
+        if new:
+            old = read(self.path) if self.columns else None
+            self.columns += new
+            with open(self.path, "w", newline="") as fh:
+                w = csv.DictWriter(fh, self.columns)
+                w.writeheader()
+                if old is not None:
+                    for rec in old.to_dict("records"):
+                        w.writerow({k: _cell(v) for k, v in rec.items()})
+        with open(self.path, "a", newline="") as fh:
+            csv.DictWriter(fh, self.columns).writerow({k: _cell(row.get(k)) for k in self.columns})
+            fh.flush()
+            os.fsync(fh.fileno())
+
+
+def read(path: str | Path) -> pd.DataFrame:
+    """Read a results table; JSON columns are parsed back into lists/dicts."""
+    df = pd.read_csv(path, keep_default_na=True)
+    for col in JSON_COLUMNS:
+        if col in df.columns:
+            df[col] = df[col].map(lambda s: json.loads(s) if isinstance(s, str) and s else None)
+    return df
+
+
+def done_keys(path: str | Path) -> set[tuple]:
+    """Keys of the rows already in a table (for --resume)."""
+    p = Path(path)
+    if not p.exists() or p.stat().st_size == 0:
+        return set()
+    df = pd.read_csv(p, usecols=lambda c: c in KEY_COLUMNS, dtype=str, keep_default_na=False)
+    if not all(c in df.columns for c in KEY_COLUMNS):
+        return set()
+    return set(map(tuple, df[list(KEY_COLUMNS)].itertuples(index=False, name=None)))
+
+
+def write_parquet(path: str | Path) -> Path | None:
+    """A Parquet copy of the CSV when pyarrow is installed; None otherwise."""
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        return None
+    df = read(path)
+    for col in JSON_COLUMNS:
+        if col in df.columns:
+            df[col] = df[col].map(lambda v: None if v is None else json.dumps(v))
+    out = Path(path).with_suffix(".parquet")
+    df.to_parquet(out)
+    return out

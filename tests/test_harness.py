@@ -1,0 +1,155 @@
+"""Benchmark harness: suites, resume after an interruption, Dask, cross-check, figures."""
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from footstep_ltl import api
+from footstep_ltl.bench import cross as cross_mod
+from footstep_ltl.bench import harness
+from footstep_ltl.bench.cli import main
+from footstep_ltl.bench.figures import draw_all
+from footstep_ltl.bench.table import read
+from footstep_ltl.encodings.base import Encoding
+
+DATA = Path(__file__).parent / "data"
+
+
+def _suite(tmp_path, repeat=1, encodings='["direct-tight", "product-relaxed"]'):
+    p = tmp_path / "tiny.toml"
+    p.write_text(f'''
+name = "tiny"
+encodings = {encodings}
+repeat = {repeat}
+time_limit = 60.0
+
+[[cases]]
+scenario = "{DATA / 'quad.toml'}"
+horizons = [5, 6]
+
+[[cases]]
+name = "until"
+scenario = "{DATA / 'quad.toml'}"
+formula = "(R1 | R4) U R2"
+horizon = 5
+''')
+    return p
+
+
+def test_suite_expands_cases_and_writes_rows(tmp_path):
+    suite = harness.load_suite(str(_suite(tmp_path)))
+    assert len(suite.runs) == 3 * 2
+    out = tmp_path / "t.csv"
+    rows = harness.run_runs(suite.runs, out, quiet=True)
+    df = read(out)
+    assert len(df) == len(rows) == 6
+    for col in ("suite", "case", "repeat", "seed", "solver_name", "solver_version", "spot_version",
+                "python_version", "machine", "time_limit", "threads", "start_time", "jobs",
+                "encoding_binaries", "translate_seconds", "build_seconds", "solve_seconds", "trace_ok"):
+        assert col in df.columns, col
+    assert set(df["case"]) == {"quad-N5", "quad-N6", "until"}
+    assert df["trace"].map(len).min() >= 5          # plans are stored for the figures
+    assert not harness.group_agreement(df.to_dict("records"))
+
+
+def test_interrupted_run_loses_nothing_and_resume_skips_done_rows(tmp_path, monkeypatch):
+    suite = harness.load_suite(str(_suite(tmp_path)))
+    out = tmp_path / "t.csv"
+    real = harness.execute
+    calls = {"n": 0}
+
+    def interrupted(run):
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+        return real(run)
+
+    monkeypatch.setattr(harness, "execute", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        harness.run_runs(suite.runs, out, quiet=True)
+    assert len(read(out)) == 3                       # every finished row is on disk
+    monkeypatch.setattr(harness, "execute", real)
+    again = harness.run_runs(harness.load_suite(str(_suite(tmp_path))).runs, out, resume=True, quiet=True)
+    assert len(again) == 3                           # only the missing runs
+    df = read(out)
+    assert len(df) == 6
+    assert not df.duplicated(["case", "encoding", "repeat"]).any()
+
+
+def test_dask_local_cluster_streams_rows_into_the_table(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    suite = harness.load_suite(str(_suite(tmp_path)))
+    out = tmp_path / "d.csv"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cl:
+        rows = harness.run_runs(suite.runs[:2], out, cluster=cl.scheduler_address, quiet=True)
+    df = read(out)
+    assert len(rows) == len(df) == 2
+    assert set(df["status"]) <= {"optimal", "infeasible"}
+    assert df["jobs"].str.startswith("dask:").all()
+
+
+def test_bench_cli_and_figures_from_saved_table(tmp_path, capsys):
+    out = tmp_path / "tiny.csv"
+    assert main(["bench", str(_suite(tmp_path)), "--out", str(out), "--quiet"]) == 0
+    figdir = tmp_path / "fig"
+    # the figures come from the table alone: solving is made impossible while drawing
+    import footstep_ltl.solvers as solvers
+    orig = solvers.solve
+    solvers.solve = lambda *a, **k: (_ for _ in ()).throw(AssertionError("figures must not solve"))
+    try:
+        assert main(["figures", str(out), "--out", str(figdir)]) == 0
+    finally:
+        solvers.solve = orig
+    names = {p.name for p in figdir.iterdir()}
+    for stem in ("time-vs-horizon", "binaries-vs-horizon", "cactus", "time-breakdown",
+                 "relaxation-gaps", "time-vs-relaxation-gap", "plan-until"):
+        assert f"{stem}.png" in names and f"{stem}.pdf" in names, stem
+    assert all((figdir / n).stat().st_size > 5000 for n in names)
+
+
+def test_cross_agrees_on_random_formulas(quad):
+    res = cross_mod.cross(quad.with_(horizon=5), 6, seed=11, size=(4, 10), quiet=True)
+    assert res["counts"]["disagree"] == 0
+    assert len(res["rows"]) == 6 * len(api.ENCODINGS)
+    assert res["formulas"] == cross_mod.random_formulas(quad.region_names, 6, 11, (4, 10))
+
+
+class _ForgetsTheFormula(Encoding):
+    """A deliberately wrong encoding: adds nothing, so it ignores every specification."""
+    name = "forgetful"
+
+    def encode(self, fm, formula, **options):
+        return {}
+
+
+def test_cross_and_compare_report_a_wrong_encoding(quad, monkeypatch, capsys):
+    monkeypatch.setitem(api.ENCODINGS, "forgetful", _ForgetsTheFormula)
+    res = cross_mod.cross(quad, 1, 0, encodings=["direct-tight", "forgetful"], formulas=["F R4"], quiet=True)
+    assert res["counts"]["disagree"] == 1
+    problems = res["disagreements"][0]["problems"]
+    # its plan is optimal for the solver but violates the formula: verification turns it into
+    # an error (never reported as optimal), and the error is a disagreement
+    assert any("forgetful: error" in p and "trace violates the formula" in p for p in problems)
+    assert [r["status"] for r in res["rows"]] == ["optimal", "error"]
+    code = main(["compare", str(DATA / "quad.toml"), "--formula", "F R4",
+                 "--encodings", "direct-tight,forgetful"])
+    assert code == 4 and "agree: NO" in capsys.readouterr().out
+
+
+def test_bad_suite_refused(tmp_path, capsys):
+    p = tmp_path / "bad.toml"
+    p.write_text('name = "x"\nspeed = "fast"\n')
+    assert main(["bench", str(p)]) == 2
+    assert "unknown key(s): speed" in capsys.readouterr().err
+    assert main(["bench", "no-such-suite"]) == 2
+
+
+def test_shipped_suites_expand():
+    for name in ("paper", "scaling"):
+        s = harness.load_suite(name)
+        assert s.runs and all(r["encoding"] in api.ENCODINGS for r in s.runs)
+    assert harness.load_suite("random").kind == "cross"
+    scaling = harness.load_suite("scaling")
+    assert {r["scenario_data"]["horizon"] for r in scaling.runs} >= {8, 40}
+    assert max(len(r["scenario_data"]["regions"]) for r in scaling.runs) == 20
