@@ -38,7 +38,7 @@ class Suite:
 
 
 _SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
-               "settings", "cases", "cross"}
+               "solvers", "settings", "cases", "cross", "floor"}
 _CASE_KEYS = {"name", "scenario", "formula", "horizon", "horizons", "goal", "encodings",
               "formulations", "generator", "regions", "family", "size", "time_limit", "settings"}
 
@@ -64,7 +64,15 @@ def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = 
         return Suite(name, data.get("description", ""), [], "cross", data["cross"])
     reps = repeat if repeat is not None else int(data.get("repeat", 1))
     tl = time_limit if time_limit is not None else data.get("time_limit")
-    solver = solvers.parse_solver(data.get("solver", "scip"))
+    wanted = data.get("solvers", [data.get("solver", "scip")])
+    chosen, skipped = [], []
+    for sv in wanted:
+        try:
+            chosen.append(solvers.parse_solver(sv))
+        except InputError:
+            if sv == wanted[0]:
+                raise
+            skipped.append(sv)  # an optional anchor solver that is not installed
     runs = []
     for i, case in enumerate(data.get("cases", [])):
         unknown = sorted(set(case) - _CASE_KEYS)
@@ -74,17 +82,25 @@ def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = 
             encs = case.get("encodings", data.get("encodings", list(DEFAULT_ENCODINGS)))
             for e in encs:
                 api.check_encoding(e)
-            for form in case.get("formulations", data.get("formulations", ["tight"])):
-                for rep in range(reps):
-                    for e in encs:
-                        runs.append({"suite": name, "case": cname, "encoding": e, "formulation": form,
-                                     "repeat": rep, "solver": solver,
-                                     "time_limit": case.get("time_limit", tl),
-                                     "settings": {**data.get("settings", {}), **case.get("settings", {})},
-                                     "scenario_data": sc.to_dict()})
+            forms = case.get("formulations", data.get("formulations", ["tight"]))
+            for form in forms:
+                api.check_formulation(form)
+            # repeats outermost, so configurations are measured side by side in every round
+            for rep in range(reps):
+                for form in forms:
+                    for solver in chosen:
+                        for e in encs:
+                            runs.append({"suite": name, "case": cname, "encoding": e, "formulation": form,
+                                         "repeat": rep, "solver": solver,
+                                         "time_limit": case.get("time_limit", tl),
+                                         "settings": {**data.get("settings", {}), **case.get("settings", {})},
+                                         "floor": bool(data.get("floor", False)),
+                                         "scenario_data": sc.to_dict()})
     if not runs:
         raise InputError(f"{where}: the suite has no cases")
-    return Suite(name, data.get("description", ""), runs)
+    suite = Suite(name, data.get("description", ""), runs)
+    suite.skipped_solvers = skipped
+    return suite
 
 
 def _expand_case(case: dict, where: str, i: int):
@@ -120,8 +136,11 @@ def execute(run: dict) -> dict:
     workers can call it."""
     sc = from_dict(run["scenario_data"], run["case"])
     start = now()
+    settings = run.get("settings") or None
+    if not run["solver"] == "scip":
+        settings = None  # SCIP parameters mean nothing to another backend
     row = api.solve(sc, run["encoding"], run["formulation"], run["solver"], run["time_limit"],
-                    settings=run.get("settings") or None)
+                    settings=settings, floor=run.get("floor", False))
     meta = {k: run[k] for k in ("suite", "case", "repeat")}
     meta.update(machine())
     meta.update(start_time=start, time_limit=run["time_limit"], threads=1,
@@ -182,13 +201,18 @@ def _key(run: dict) -> tuple:
             str(run["repeat"]))
 
 
-def group_agreement(rows: list[dict], by=("suite", "case", "formulation", "repeat")) -> list[tuple]:
-    """(group key, problems) for each group of rows whose encodings disagree."""
+def group_agreement(rows: list[dict], by=("suite", "case")) -> list[tuple]:
+    """(group key, problems) for each group of rows that disagree: every encoding, formulation,
+    solver and repeat of one case must give the same answer."""
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         groups.setdefault(tuple(r.get(k) for k in by), []).append(r)
     bad = []
     for key, rs in groups.items():
+        for r in rs:  # rows read back from CSV carry NaN for missing numbers
+            for k in ("objective", "gap"):
+                if isinstance(r.get(k), float) and math.isnan(r[k]):
+                    r[k] = None
         ok, problems = api.agree(rs)
         if not ok:
             bad.append((key, problems))

@@ -52,6 +52,104 @@ COS_SEGMENTS = (
 )
 
 FORMULATIONS = ("tight", "paper")
+#: exact improvements on top of ``tight`` (``--formulation tight+theta+prune+mc``)
+LEVERS = {
+    "theta": "theta_k within start +- (k-1) max_turn (implied by the turning rows); s, c bounds "
+             "and segment binaries from that range",
+    "prune": "H[r, k] = 0 when region r is farther from both fixed footsteps than k steps of the "
+             "largest stride allowed by the circles (implied by reachability)",
+    "adj": "segment adjacency: S[l, k] <= S[l-1, k-1] + S[l, k-1] + S[l+1, k-1] (and for C, and "
+           "backwards), valid when every segment is wider than max_turn",
+    "mc": "piecewise sin/cos in the multiple-choice (disaggregated) form instead of big-M: "
+          "theta = sum_l theta_l, lo_l S_l <= theta_l <= hi_l S_l, s = sum_l g_l theta_l + h_l S_l",
+}
+
+
+def parse_formulation(text: str) -> tuple[str, frozenset[str]]:
+    """'tight+theta+mc' -> ('tight', {'theta', 'mc'}); raises ValueError on unknown parts."""
+    base, *levers = text.split("+")
+    if base not in FORMULATIONS:
+        raise ValueError(f"unknown formulation {text!r}: base must be tight or paper")
+    bad = [lv for lv in levers if lv not in LEVERS]
+    if bad or (levers and base != "tight"):
+        raise ValueError(f"unknown formulation {text!r}: levers {', '.join(LEVERS)} apply to tight")
+    return base, frozenset(levers)
+
+
+def pwl_range(segments, lo: float, hi: float) -> tuple[float, float]:
+    """Min and max of a piecewise-linear function over [lo, hi] (at breakpoints and ends)."""
+    pts = [lo, hi] + [b for seg in segments for b in seg[:2] if lo < b < hi]
+    vals = [pwl(segments, t) for t in pts]
+    return min(vals), max(vals)
+
+
+def max_rotation_scale(lo: float = -math.pi, hi: float = math.pi) -> float:
+    """max sqrt(s^2 + c^2) of the piecewise sin/cos over [lo, hi]: how much Rot(c, s) can
+    lengthen a vector. s^2 + c^2 is convex on each merged segment, so the max is at a breakpoint."""
+    pts = [lo, hi] + [b for segs in (SIN_SEGMENTS, COS_SEGMENTS) for seg in segs for b in seg[:2] if lo < b < hi]
+    return max(math.hypot(pwl(SIN_SEGMENTS, t), pwl(COS_SEGMENTS, t)) for t in pts)
+
+
+def _lens_max_norm(c1, r1, c2, r2) -> float:
+    """max ||d|| over the intersection of two discs (-inf when they do not meet). The max of a
+    convex function is on the boundary: at a disc's farthest point from the origin lying in the
+    other disc, or at an intersection point of the two circles."""
+    cands = []
+    for (ca, ra), (cb, rb) in (((c1, r1), (c2, r2)), ((c2, r2), (c1, r1))):
+        n = math.hypot(*ca)
+        far = (ca[0] + ra * ca[0] / n, ca[1] + ra * ca[1] / n) if n > 0 else (ca[0] + ra, ca[1])
+        if math.hypot(far[0] - cb[0], far[1] - cb[1]) <= rb + 1e-12:
+            cands.append(math.hypot(*far))
+    dx, dy = c2[0] - c1[0], c2[1] - c1[1]
+    d = math.hypot(dx, dy)
+    if 0 < d <= r1 + r2 and d >= abs(r1 - r2):
+        a = (r1 * r1 - r2 * r2 + d * d) / (2 * d)
+        h = math.sqrt(max(0.0, r1 * r1 - a * a))
+        mx, my = c1[0] + a * dx / d, c1[1] + a * dy / d
+        for sgn in (1, -1):
+            cands.append(math.hypot(mx - sgn * h * dy / d, my + sgn * h * dx / d))
+    return max(cands) if cands else -math.inf
+
+
+def max_stride(scenario, samples: int = 2000) -> float:
+    """An upper bound on ||(x_k, y_k) - (x_{k-1}, y_{k-1})|| implied by the reachability circles.
+
+    Rot(c, s) = nu * (a rotation) with nu = sqrt(c^2 + s^2) in [nu_min, nu_max] over the theta
+    range, and a rotation does not change norms, so the bound is max over nu of the largest
+    norm in the lens of the discs centred nu p_i with radii r_i. Sampled in nu with step delta;
+    the lens moves by at most delta * max ||p_i|| between samples, which is added."""
+    lo, hi = THETA_RANGE
+    pts = [lo, hi] + sorted({b for segs in (SIN_SEGMENTS, COS_SEGMENTS) for seg in segs for b in seg[:2] if lo < b < hi})
+    grid = [lo + (hi - lo) * i / 4000 for i in range(4001)]
+    nus = [math.hypot(pwl(SIN_SEGMENTS, t), pwl(COS_SEGMENTS, t)) for t in grid + pts]
+    nu_lo, nu_hi = min(nus), max(nus)
+    pmax = max(math.hypot(*p) for p in scenario.offsets)
+    step = (nu_hi - nu_lo) / samples
+    best = -math.inf
+    offs, radii = scenario.offsets, scenario.radii
+    for i in range(samples + 1):
+        nu = nu_lo + i * step
+        # d lies in every disc, so in every pair's lens: the smallest lens bound holds
+        bound = min([nu * math.hypot(*o) + r for o, r in zip(offs, radii)] +
+                    [_lens_max_norm((nu * offs[a][0], nu * offs[a][1]), radii[a],
+                                    (nu * offs[b][0], nu * offs[b][1]), radii[b])
+                     for a in range(len(offs)) for b in range(a + 1, len(offs))])
+        best = max(best, bound)
+    return best + step * pmax + 1e-9
+
+
+def distance_to_region(region, x: float, y: float) -> float:
+    """Euclidean distance from a point to a convex polygon (0 inside)."""
+    if region.contains(x, y, 0.0):
+        return 0.0
+    best = math.inf
+    pts = region.vertices
+    for i in range(len(pts)):
+        (x0, y0), (x1, y1) = pts[i], pts[(i + 1) % len(pts)]
+        dx, dy = x1 - x0, y1 - y0
+        t = max(0.0, min(1.0, ((x - x0) * dx + (y - y0) * dy) / (dx * dx + dy * dy)))
+        best = min(best, math.hypot(x - x0 - t * dx, y - y0 - t * dy))
+    return best
 
 
 def pwl(segments, theta: float) -> float:
@@ -114,13 +212,12 @@ class FootstepModel:
 
 def build(scenario, formulation: str = "tight") -> FootstepModel:
     """The footstep model of ``scenario`` in the given formulation (see module docstring)."""
-    if formulation not in FORMULATIONS:
-        raise ValueError(f"unknown formulation {formulation!r}")
+    base, levers = parse_formulation(formulation)
     sc = scenario
     N = sc.horizon
     m = Model()
-    fm = FootstepModel(sc, formulation, m)
-    tight = formulation == "tight"
+    fm = FootstepModel(sc, base, m)
+    tight = base == "tight"
     xmin, xmax, ymin, ymax = sc.bounds_box()
     tlo, thi = THETA_RANGE
     fixed = {0: sc.start_left, 1: sc.start_right}
@@ -137,9 +234,15 @@ def build(scenario, formulation: str = "tight") -> FootstepModel:
         elif tight:
             fm.x.append(m.add_var(f"x[{k}]", "C", xmin, xmax, "footstep"))
             fm.y.append(m.add_var(f"y[{k}]", "C", ymin, ymax, "footstep"))
-            fm.theta.append(m.add_var(f"theta[{k}]", "C", tlo, thi, "footstep"))
-            fm.s.append(m.add_var(f"s[{k}]", "C", -1.0, 1.0, "footstep"))
-            fm.c.append(m.add_var(f"c[{k}]", "C", -1.0, 1.0, "footstep"))
+            lo, hi = tlo, thi
+            if "theta" in levers:  # |theta_k - theta_1| <= (k - 1) max_turn
+                t1 = sc.start_right[2]
+                lo, hi = max(lo, t1 - (k - 1) * sc.max_turn), min(hi, t1 + (k - 1) * sc.max_turn)
+            fm.theta.append(m.add_var(f"theta[{k}]", "C", lo, hi, "footstep"))
+            slo, shi = pwl_range(SIN_SEGMENTS, lo, hi) if "theta" in levers else (-1.0, 1.0)
+            clo, chi = pwl_range(COS_SEGMENTS, lo, hi) if "theta" in levers else (-1.0, 1.0)
+            fm.s.append(m.add_var(f"s[{k}]", "C", slo, shi, "footstep"))
+            fm.c.append(m.add_var(f"c[{k}]", "C", clo, chi, "footstep"))
         else:
             for lst, nm in ((fm.x, "x"), (fm.y, "y"), (fm.theta, "theta"), (fm.s, "s"), (fm.c, "c")):
                 lst.append(m.add_var(f"{nm}[{k}]", "C", PAPER_LB, math.inf, "footstep"))
@@ -147,10 +250,16 @@ def build(scenario, formulation: str = "tight") -> FootstepModel:
     # region one-hot H and the region implications
     for r in sc.regions:
         fm.H[r.name] = [m.binary(f"H[{r.name},{k}]", "H") for k in range(N)]
+    stride = max_stride(sc) if "prune" in levers else None
     for k in range(N):
         m.eq(sum_exprs(fm.H[r.name][k] for r in sc.regions), 1.0, f"onehot_H[{k}]")
         for r in sc.regions:
             h = fm.H[r.name][k]
+            if stride is not None and k not in fixed and (
+                    distance_to_region(r, *sc.start_right[:2]) > (k - 1) * stride + 1e-9
+                    or distance_to_region(r, *sc.start_left[:2]) > k * stride + 1e-9):
+                m.ub[m.var_index(h)] = 0.0  # r is out of reach at footstep k
+                continue
             if tight and k in fixed:
                 if not r.contains(fixed[k][0], fixed[k][1]):
                     m.ub[m.var_index(h)] = 0.0
@@ -175,12 +284,19 @@ def build(scenario, formulation: str = "tight") -> FootstepModel:
                         continue
                     if k in fixed:
                         continue  # theta, s, c fixed to the segment's own value
+                if "mc" in levers:
+                    continue  # rows below, in the multiple-choice form
                 fm.implies_le(z, fm.theta[k] - hi, f"{nm}_hi[{l},{k}]")
                 fm.implies_le(z, lo - fm.theta[k], f"{nm}_lo[{l},{k}]")
                 fm.implies_le(z, val[k] - g * fm.theta[k] - h, f"{nm}_val_hi[{l},{k}]")
                 fm.implies_le(z, g * fm.theta[k] + h - val[k], f"{nm}_val_lo[{l},{k}]")
             lst.append(row)
             m.eq(sum_exprs(row), 1.0, f"onehot_{nm}[{k}]")
+            if "mc" in levers and k not in fixed:
+                _multiple_choice(fm, k, segs, row, val[k], nm)
+
+    if "adj" in levers:
+        _adjacency(fm)
 
     if not tight:  # fixed stance as rows, as the scripts do
         for k, pose in fixed.items():
@@ -231,6 +347,42 @@ def build(scenario, formulation: str = "tight") -> FootstepModel:
     m.objective = obj
     m.info["formulation"] = formulation
     return fm
+
+
+def _adjacency(fm) -> None:
+    """theta moves by at most max_turn per step; a segment wider than that cannot be jumped
+    over, so the segment of step k is the one of step k-1 or a neighbour (both directions)."""
+    sc, m = fm.scenario, fm.model
+    for segs, B in ((SIN_SEGMENTS, fm.S), (COS_SEGMENTS, fm.C)):
+        inner = segs[1:-1]  # the end segments have only one neighbour: no jump to check
+        if any(hi - lo <= sc.max_turn for lo, hi, _, _ in inner):
+            continue
+        L = len(segs)
+        for k in range(1, fm.N):
+            for a, b in ((k, k - 1), (k - 1, k)):
+                for l in range(L):
+                    if m.ub[m.var_index(B[a][l])] == 0.0:
+                        continue
+                    near = [B[b][j] for j in (l - 1, l, l + 1) if 0 <= j < L]
+                    m.le(B[a][l], sum_exprs(near), f"adj[{l},{a},{b}]")
+
+
+def _multiple_choice(fm, k, segs, S, val, nm) -> None:
+    """Disaggregated (multiple-choice) PWL:  theta_k = sum_l t_l,  lo_l S_l <= t_l <= hi_l S_l,
+    val = sum_l (g_l t_l + h_l S_l).  With S one-hot, t_l = theta_k on the chosen segment and 0
+    elsewhere, so val = g_l theta_k + h_l exactly; its LP relaxation is the convex hull of the
+    graph of the PWL function (ideal), where big-M rows are weaker."""
+    m = fm.model
+    parts = []
+    for l, ((lo, hi, g, h), z) in enumerate(zip(segs, S)):
+        if m.ub[m.var_index(z)] == 0.0:
+            continue
+        t = m.add_var(f"{nm}_t[{l},{k}]", "C", min(lo, 0.0), max(hi, 0.0), "footstep")
+        m.ge(t, lo * z, f"{nm}_mc_lo[{l},{k}]")
+        m.le(t, hi * z, f"{nm}_mc_hi[{l},{k}]")
+        parts.append((t, g, h, z))
+    m.eq(fm.theta[k], sum_exprs(t for t, _, _, _ in parts), f"{nm}_mc_theta[{k}]")
+    m.eq(val, sum_exprs(g * t + h * z for t, g, h, z in parts), f"{nm}_mc_val[{k}]")
 
 
 def objective_of(scenario, poses) -> float:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+import itertools
 import math
 import time
 
@@ -9,7 +10,7 @@ from . import formula as fl
 from .automata.product import ProductEncoding, ProductRelaxedEncoding
 from .encodings.direct import DirectEncoding
 from .encodings.direct_tight import DirectTightEncoding
-from .encodings.footstep import FORMULATIONS, build as build_footstep
+from .encodings.footstep import build as build_footstep, parse_formulation
 from .errors import InputError, TranslationTimeout
 from .scenario import Scenario, load
 from . import solvers
@@ -45,12 +46,19 @@ def check_encoding(name: str) -> str:
     return name
 
 
+def check_formulation(name: str) -> str:
+    try:
+        parse_formulation(name)
+    except ValueError as exc:
+        raise InputError(f"--formulation: {exc}") from None
+    return name
+
+
 def build(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
           translate_time_limit: float | None = 60.0) -> Instance:
     """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
     check_encoding(encoding)
-    if formulation not in FORMULATIONS:
-        raise InputError(f"--formulation: unknown formulation {formulation!r} (tight or paper)")
+    check_formulation(formulation)
     f = scenario.parsed_formula()
     t0 = time.perf_counter()
     fm = build_footstep(scenario, formulation)
@@ -72,12 +80,14 @@ def size_row(inst: Instance) -> dict:
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
           solver: str = "scip", time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = 60.0,
-          relaxation: bool = True) -> dict:
+          relaxation: bool = True, floor: bool = False) -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
 
     With ``relaxation`` the row also carries the continuous relaxation's optimum of exactly
     the model the solver got (every binary relaxed to [0, 1], same backend, integrality
-    dropped), SCIP's root dual bound, and both gaps to the optimum when it is known.
+    dropped), SCIP's root dual bound, and both gaps to the optimum when it is known. With
+    ``floor`` it carries the time of the same instance with every discrete variable fixed at
+    the plan's values (a convex QCQP): the distance of the MIP time to its limit.
     """
     row = {"scenario": scenario.name, "formula": scenario.formula, "horizon": scenario.horizon,
            "encoding": encoding, "formulation": formulation, "solver": solver}
@@ -110,7 +120,18 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tigh
         row["message"] = "solver reported optimal without a solution"
     if relaxation:
         row.update(relaxation_row(inst, solver, time_limit, settings, row))
+    if floor and res.values is not None:
+        row.update(floor_row(inst, solver, settings, res.values))
     return row
+
+
+def floor_row(inst: Instance, solver: str, settings, values) -> dict:
+    """Solve the instance with every binary fixed at ``values`` (a convex QCQP)."""
+    m = inst.model
+    fixed = m.fixed({i: round(values[i]) for i, t in enumerate(m.vtype) if t == "B"})
+    res = solvers.solve(fixed, solver, settings=settings, relax=True)
+    return {"floor_seconds": res.solve_seconds, "floor_objective": res.objective,
+            "floor_status": res.status}
 
 
 def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> dict:
@@ -136,35 +157,41 @@ def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> di
 def agree(rows: list[dict]) -> tuple[bool, list[str]]:
     """Same status, objectives equal within AGREE_RTOL plus the reported gaps, every plan verified."""
     problems = []
+    rows = [r for r in rows if r["status"] != "licence_limit"]  # no answer, nothing to compare
     proven = [r for r in rows if r["status"] in ("optimal", "infeasible")]
     for r in rows:
         if r["status"] == "error":
-            problems.append(f"{r['encoding']}: error: {r.get('message', '')}")
+            problems.append(f"{_label(r)}: error: {r.get('message', '')}")
         if r["status"] == "optimal" and not r.get("trace_ok"):
-            problems.append(f"{r['encoding']}: plan's trace fails the checkers")
+            problems.append(f"{_label(r)}: plan's trace fails the checkers")
     statuses = {r["status"] for r in proven}
     if len(statuses) > 1:
-        problems.append("status differs: " + ", ".join(f"{r['encoding']}={r['status']}" for r in proven))
+        problems.append("status differs: " + ", ".join(f"{_label(r)}={r['status']}" for r in proven))
     opt = [r for r in proven if r["status"] == "optimal"]
-    for a in opt:
-        for b in opt:
-            if a is b or a["encoding"] > b["encoding"]:
-                continue
-            tol = AGREE_RTOL * max(1.0, abs(a["objective"])) + _gap_abs(a) + _gap_abs(b)
-            if abs(a["objective"] - b["objective"]) > tol:
-                problems.append(f"objective differs: {a['encoding']}={a['objective']:.8g} "
-                                f"{b['encoding']}={b['objective']:.8g}")
+    for a, b in itertools.combinations(opt, 2):
+        tol = AGREE_RTOL * max(1.0, abs(a["objective"])) + _gap_abs(a) + _gap_abs(b)
+        if abs(a["objective"] - b["objective"]) > tol:
+            problems.append(f"objective differs: {_label(a)}={a['objective']:.8g} "
+                            f"{_label(b)}={b['objective']:.8g}")
     # a time-limited incumbent below a proven optimum is also a contradiction
     for r in rows:
         if r["status"] == "time_limit" and r.get("objective") is not None:
             for o in opt:
                 if r["objective"] < o["objective"] - AGREE_RTOL * max(1.0, abs(o["objective"])) - _gap_abs(o):
-                    problems.append(f"{r['encoding']} found {r['objective']:.8g}, below the optimum "
-                                    f"{o['objective']:.8g} proven by {o['encoding']}")
+                    problems.append(f"{_label(r)} found {r['objective']:.8g}, below the optimum "
+                                    f"{o['objective']:.8g} proven by {_label(o)}")
             for o in proven:
                 if o["status"] == "infeasible":
-                    problems.append(f"{r['encoding']} found a plan, {o['encoding']} proved infeasibility")
+                    problems.append(f"{_label(r)} found a plan, {_label(o)} proved infeasibility")
     return not problems, problems
+
+
+def _label(r) -> str:
+    parts = [r["encoding"]]
+    for key, default in (("formulation", "tight"), ("solver", "scip")):
+        if r.get(key, default) != default:
+            parts.append(str(r[key]))
+    return "/".join(parts)
 
 
 def _gap_abs(r) -> float:

@@ -26,7 +26,14 @@ def to_cvxpy(model, relax: bool = False):
 
     n = model.n_vars
     ints = [i for i, t in enumerate(model.vtype) if t == "B"] if not relax else []
-    x = cp.Variable(n, integer=[(i,) for i in ints] if ints else False)
+    conts = sorted(set(range(n)) - set(ints))
+    # x = P_c x_c + P_b x_b: one continuous and one boolean cvxpy variable, in model order
+    parts = []
+    for idx, kw in ((conts, {}), (ints, {"boolean": True})):
+        if idx:
+            P = sp.csr_matrix((np.ones(len(idx)), (idx, range(len(idx)))), shape=(n, len(idx)))
+            parts.append(P @ cp.Variable(len(idx), **kw))
+    x = parts[0] if len(parts) == 1 else parts[0] + parts[1]
     cons = []
     lb, ub = np.array(model.lb), np.array(model.ub)
     fin = np.isfinite(lb)
@@ -57,6 +64,33 @@ def to_cvxpy(model, relax: bool = False):
     return prob, x
 
 
+#: size limits of the free licences (measurements.md): (variables, rows); Gurobi's pip
+#: licence allows 200 variables once the model has a quadratic (here conic) part
+FREE_LIMITS = {"CPLEX": (1000, 1000), "GUROBI": (200, None)}
+
+
+def _over_free_licence(prob, name: str) -> str:
+    """A reason when the compiled problem exceeds the solver's free licence, else ''."""
+    if name not in FREE_LIMITS:
+        return ""
+    import cvxpy as cp
+    try:
+        data, _, _ = prob.get_problem_data(getattr(cp, name))
+    except Exception:
+        return ""
+    nvars, nrows = data["c"].shape[0], data["A"].shape[0]
+    vmax, rmax = FREE_LIMITS[name]
+    if nvars > vmax or (rmax is not None and nrows > rmax):
+        return (f"{nvars} variables and {nrows} rows after cvxpy's reformulation exceed the free "
+                f"{name} licence ({vmax} variables" + (f", {rmax} rows)" if rmax else ")"))
+    return ""
+
+
+#: tolerances close to SCIP's settings here, so anchors and SCIP can be compared
+CPLEX_PARAMS = {"mip.tolerances.mipgap": 1e-6, "simplex.tolerances.feasibility": 1e-8,
+                "barrier.qcpconvergetol": 1e-9}
+
+
 def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: bool = False) -> SolveResult:
     import cvxpy as cp
 
@@ -64,6 +98,12 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
     t0 = time.perf_counter()
     prob, x = to_cvxpy(model, relax=relax)
     kwargs = {}
+    if name == "CPLEX":
+        kwargs["cplex_params"] = dict(CPLEX_PARAMS)
+        if time_limit is not None:
+            kwargs["cplex_params"]["timelimit"] = float(time_limit)
+    if name == "GUROBI":
+        kwargs.update(MIPGap=1e-6, FeasibilityTol=1e-8)
     if time_limit is not None:
         if name == "SCIP":
             kwargs["scip_params"] = {"limits/time": float(time_limit)}
@@ -73,9 +113,17 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
             pass
     try:
         prob.solve(solver=name, **kwargs)
-    except cp.error.SolverError as exc:
-        return SolveResult(status="error", solver=f"cvxpy:{name}", solver_version=cp.__version__,
-                           solve_seconds=time.perf_counter() - t0, message=str(exc).splitlines()[0])
+    except Exception as exc:  # solver errors surface as several exception types
+        text = " ".join(str(exc).split())
+        licence = any(w in text.lower() for w in ("size limit", "too large for size-limited",
+                                                   "community edition", "license", "licence"))
+        over = _over_free_licence(prob, name)
+        if over:
+            licence, text = True, over
+        return SolveResult(status="licence_limit" if licence else "error", solver=f"cvxpy:{name}",
+                           solver_version=f"cvxpy {cp.__version__}",
+                           solve_seconds=time.perf_counter() - t0,
+                           message=("over licence limit: " if licence else "") + text[:300])
     st = prob.status
     stats = prob.solver_stats
     secs = stats.solve_time if stats and stats.solve_time is not None else time.perf_counter() - t0

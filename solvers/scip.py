@@ -1,7 +1,12 @@
 """SCIP through pyscipopt: the default backend."""
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import re
+import sys
+import tempfile
 
 import pyscipopt
 from pyscipopt.scip import ExprCons
@@ -22,6 +27,35 @@ DEFAULT_SETTINGS = {
 
 _STATUS = {"optimal": "optimal", "infeasible": "infeasible", "timelimit": "time_limit",
            "gaplimit": "optimal"}
+
+
+#: SCIP's nonlinear handler lowers the LP feasibility tolerance below 1e-10 now and then when
+#: numerics/feastol is 1e-8, and each time prints this line on the C stderr (hideOutput does
+#: not cover it); it is harmless (SCIP clamps to 1e-10) and can repeat hundreds of times.
+_NOISE = re.compile(rb"^Cannot set (feasibility|optimality) tolerance to small value .* without GMP - using 1e-10\.$")
+
+
+@contextlib.contextmanager
+def _filtered_stderr():
+    """Run with the process's stderr (fd 2) captured; re-emit every line but SCIP's clamp notice."""
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, ValueError, OSError):  # no real stderr (e.g. captured by a framework)
+        yield
+        return
+    sys.stderr.flush()
+    saved = os.dup(fd)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), fd)
+        try:
+            yield
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
+            tmp.seek(0)
+            kept = [ln for ln in tmp.read().splitlines() if not _NOISE.match(ln.strip())]
+            if kept:
+                os.write(fd, b"\n".join(kept) + b"\n")
 
 
 def version() -> str:
@@ -57,9 +91,17 @@ def to_scip(model, relax: bool = False):
 
 def solve(model, time_limit: float | None = None, settings: dict | None = None,
           relax: bool = False, initial: list[float] | None = None) -> SolveResult:
+    """Solve with SCIP. ``settings`` are SCIP parameters, plus ``branch_priority``: a dict
+    {variable group: priority} (e.g. {"H": 10}) passed to chgVarBranchPriority."""
     s, xs = to_scip(model, relax=relax)
-    for key, val in {**DEFAULT_SETTINGS, **(settings or {})}.items():
+    settings = dict(settings or {})
+    prio = settings.pop("branch_priority", None)
+    for key, val in {**DEFAULT_SETTINGS, **settings}.items():
         s.setParam(key, val)
+    if prio and not relax:
+        for v, g, t in zip(xs, model.group, model.vtype):
+            if t == "B" and g in prio:
+                s.chgVarBranchPriority(v, int(prio[g]))
     if time_limit is not None:
         s.setParam("limits/time", float(time_limit))
     if initial is not None:
@@ -68,7 +110,8 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
             s.setSolVal(sol, v, val)
         s.addSol(sol, free=True)
     sizes = {"solver_vars": s.getNVars(), "solver_constraints": s.getNConss()}
-    s.optimize()
+    with _filtered_stderr():
+        s.optimize()
     raw = s.getStatus()
     status = _STATUS.get(raw, "error")
     res = SolveResult(status=status, solver="scip", solver_version=version(),
