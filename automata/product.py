@@ -9,68 +9,81 @@ transition, w[k, q, R] (at position k the run leaves q on letter R, to delta(q, 
     sum_q w[k, q, R] = H[R, k]                         a transition on R carries flow iff H[R, k] = 1
     z[N-1, q] only for accepting q                     the run ends accepting
 
+With foot propositions in the formula the letters are (region, foot) pairs and a second
+coupling row per foot ties the flow to that foot's indicator (LL/RL or the alternation).
+
 Only (k, q) pairs on some accepting run of the unrolled automaton get variables: q reachable
 from q0 in k + 1 letters and accepting reachable from q in N - 1 - k letters (a purely
 automaton-side pruning that removes no accepting run).
 """
 from __future__ import annotations
 
+from .. import formula as fl
 from ..encodings.base import Encoding
 from ..encodings.model import Expr, sum_exprs
 from .translate import DEFAULT_TIME_LIMIT, translate
 
 
-def unrolled_states(dfa, N: int) -> list[set[int]]:
-    """Z_k: states the run can be in after position k on an accepting run of length N."""
-    if dfa.empty:
+def unrolled_states(aut, N: int) -> list[set[int]]:
+    """Z_k: states the run can be in after position k on an accepting run of length N (the
+    last transition must satisfy the automaton's final condition, which may depend on the
+    last letter under stutter semantics)."""
+    if aut.empty:
         return [set() for _ in range(N)]
-    fwd = []
-    cur = {dfa.init}
+    fwd, cur = [], {aut.init}
     for k in range(N):
-        cur = {dfa.delta[(q, a)] for q in cur for a in dfa.letters if (q, a) in dfa.delta}
+        cur = {t for q in cur for a in aut.letters for t in aut.succ(q, a)}
         fwd.append(cur)
     bwd = [set() for _ in range(N)]
-    bwd[N - 1] = set(dfa.accepting)
+    bwd[N - 1] = {q for q in fwd[N - 1] if any(aut.final_ok(q, a) for a in aut.letters)}
     for k in range(N - 2, -1, -1):
-        bwd[k] = {q for q in range(dfa.n_states)
-                  if any(dfa.delta.get((q, a)) in bwd[k + 1] for a in dfa.letters)}
+        bwd[k] = {q for q in range(aut.n_states)
+                  if any(t in bwd[k + 1] and (k + 1 < N - 1 or aut.final_ok(t, a))
+                         for a in aut.letters for t in aut.succ(q, a))}
     return [f & b for f, b in zip(fwd, bwd)]
 
 
 class ProductEncoding(Encoding):
-    """``product``: the DFA run as binary flow variables coupled to H."""
+    """``product``: the automaton's run as binary flow variables coupled to H."""
 
     name = "product"
     group = "automaton"
     binary = True
 
-    def encode(self, fm, formula, translate_time_limit=DEFAULT_TIME_LIMIT, **options) -> dict:
+    def encode(self, fm, formula, translate_time_limit=DEFAULT_TIME_LIMIT, semantics="ltlf",
+               **options) -> dict:
         m, N = fm.model, fm.N
-        letters = tuple(fm.scenario.region_names)
-        dfa = translate(formula, letters, time_limit=translate_time_limit)
-        Z = unrolled_states(dfa, N)
-        vt = "B" if self.binary else "C"
+        letters = fl.alphabet(fm.scenario.region_names, formula)
+        aut = translate(formula, letters, time_limit=translate_time_limit, semantics=semantics)
+        Z = unrolled_states(aut, N)
+        # a relaxed flow is exact only when the automaton is deterministic
+        vt = "B" if (self.binary or not aut.deterministic) else "C"
         z = {(k, q): m.add_var(f"z[{k},{q}]", vt, 0.0, 1.0, self.group) for k in range(N) for q in sorted(Z[k])}
-        prev = {dfa.init: Expr.constant(1.0)}
+        prev = {aut.init: Expr.constant(1.0)}
         for k in range(N):
             w = {}
             for q in prev:
                 for a in letters:
-                    t = dfa.delta.get((q, a))
-                    if t is not None and t in Z[k]:
-                        w[(q, a)] = m.add_var(f"w[{k},{q},{a}]", vt, 0.0, 1.0, self.group)
+                    for t in aut.succ(q, a):
+                        if t in Z[k] and (k < N - 1 or aut.final_ok(t, a)):
+                            w[(q, a, t)] = m.add_var(f"w[{k},{q},{'&'.join(a)},{t}]", vt, 0.0, 1.0, self.group)
             for q, zq in prev.items():
-                m.eq(sum_exprs(v for (p, _), v in w.items() if p == q), zq, f"flow_out[{k},{q}]")
+                m.eq(sum_exprs(v for (p, _, _), v in w.items() if p == q), zq, f"flow_out[{k},{q}]")
             for q in sorted(Z[k]):
-                m.eq(z[(k, q)], sum_exprs(v for (p, a), v in w.items() if dfa.delta[(p, a)] == q),
-                     f"flow_in[{k},{q}]")
-            for a in letters:
-                m.eq(sum_exprs(v for (p, b), v in w.items() if b == a), fm.atom(a, k), f"couple[{k},{a}]")
+                m.eq(z[(k, q)], sum_exprs(v for (_, _, t), v in w.items() if t == q), f"flow_in[{k},{q}]")
+            # coupling: the flow on letters with region R is H[R, k] (and with foot F, F's indicator)
+            for r in fm.scenario.region_names:
+                m.eq(sum_exprs(v for (_, a, _), v in w.items() if a[0] == r), fm.atom(r, k), f"couple[{k},{r}]")
+            if len(letters[0]) == 2:
+                for ft in fl.FEET:
+                    m.eq(sum_exprs(v for (_, a, _), v in w.items() if a[1] == ft), fm.atom(ft, k),
+                         f"couple[{k},{ft}]")
             prev = {q: z[(k, q)] for q in sorted(Z[k])}
         if not prev:  # no accepting run of length N: the flow cannot start
             m.eq(Expr.constant(0.0), 1.0, "no_accepting_run")
-        return {"automaton_states": dfa.n_states, "automaton_transitions": dfa.n_transitions,
-                "translate_seconds": dfa.translate_seconds, "spot_states": dfa.spot_states}
+        return {"automaton_states": aut.n_states, "automaton_transitions": aut.n_transitions,
+                "translate_seconds": aut.translate_seconds, "spot_states": aut.spot_states,
+                "deterministic": aut.deterministic}
 
 
 class ProductRelaxedEncoding(ProductEncoding):
@@ -78,7 +91,9 @@ class ProductRelaxedEncoding(ProductEncoding):
 
     Exact: with H integral and one-hot, the coupling row leaves flow only on the one letter
     R* with H[R*, k] = 1, and a deterministic automaton sends all of z[k-1, q] along the single
-    transition delta(q, R*); from z[-1] = e_{q0} the flow is integral at every position.
+    transition delta(q, R*); from z[-1] = e_{q0} the flow is integral at every position. (A
+    nondeterministic automaton, which Spot may return for some formulas under stutter
+    semantics, keeps binary variables: there a fractional flow could split over runs.)
     """
 
     name = "product-relaxed"

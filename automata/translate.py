@@ -1,11 +1,18 @@
-"""LTLf formula -> minimal deterministic finite automaton over the planner's real alphabet.
+"""Formula -> automaton over the planner's real alphabet, tabulated.
 
-Spot 2.13 (``spottl``): ``from_ltlf`` with a private alive proposition, ``translate(...,
-'buchi', 'deterministic', 'sbacc')``, ``to_finite`` (the sequence verified in spot-notes.md).
-The formula is conjoined with G(exactly one region) before translating, then each state's
-successor is tabulated for every valid letter (one region proposition true, the others false)
-and states that are unreachable or cannot reach acceptance are dropped. Translation runs in a
-forked process with a time limit: some formulas take seconds in Spot.
+LTLf (default): a minimal DFA. Spot 2.13 (``spottl``): ``from_ltlf`` with a private alive
+proposition, ``translate(..., 'buchi', 'deterministic', 'sbacc')``, ``to_finite`` (the
+sequence verified in spot-notes.md). The formula is conjoined with G(the letter is valid)
+before translating, then each state's successor is tabulated for every valid letter (one
+region proposition true, and one foot when the formula mentions feet; the others false) and
+states that are unreachable or cannot reach acceptance are dropped.
+
+Stutter semantics: Spot's Büchi automaton (state-based acceptance, deterministic when Spot
+finds one) for the formula itself; a run that has read the plan ends well in state q after the
+last letter a iff a^omega is accepted from q (an accepting state on an a-cycle reachable from q
+by a-transitions), precomputed per (state, letter).
+
+Translation runs in a forked process with a time limit: some formulas take seconds in Spot.
 """
 from __future__ import annotations
 
@@ -19,24 +26,36 @@ ALIVE = "__alive"
 DEFAULT_TIME_LIMIT = 60.0
 
 
+Letter = tuple  # the propositions true at one position, e.g. ("R1",) or ("R1", "left")
+
+
 @dataclass
 class DFA:
-    """A trimmed DFA over letters (region names): states 0..n-1, partial transition table."""
+    """A trimmed DFA over letters: states 0..n-1, partial transition table, LTLf acceptance."""
 
-    letters: tuple[str, ...]
+    letters: tuple[Letter, ...]
     init: int
     n_states: int
     accepting: frozenset[int]
-    delta: dict[tuple[int, str], int]
+    delta: dict[tuple[int, Letter], int]
     translate_seconds: float = 0.0
     spot_states: int = 0  # states of Spot's automaton before tabulation and trimming
     empty: bool = False   # no word over the real alphabet is accepted
     formula: str = ""
     info: dict = field(default_factory=dict)
+    deterministic = True
 
     @property
     def n_transitions(self) -> int:
         return len(self.delta)
+
+    def succ(self, q: int, a: Letter) -> list[int]:
+        t = self.delta.get((q, a))
+        return [] if t is None else [t]
+
+    def final_ok(self, q: int, a: Letter) -> bool:
+        """May a run end in q after reading its last letter a?"""
+        return q in self.accepting
 
     def run(self, word) -> bool:
         """Does the DFA accept the non-empty word (a list of letters)?"""
@@ -44,44 +63,126 @@ class DFA:
             return False
         q = self.init
         for a in word:
-            q = self.delta.get((q, a))
+            q = self.delta.get((q, _letter(a)))
             if q is None:
                 return False
         return q in self.accepting
 
 
-def exactly_one(props) -> str:
-    props = list(props)
-    terms = []
-    for p in props:
-        terms.append("(" + " & ".join([p] + [f"!{o}" for o in props if o != p]) + ")")
-    return "G(" + " | ".join(terms) + ")"
+@dataclass
+class StutterAutomaton:
+    """Spot's Büchi automaton tabulated over the letters, with stutter acceptance per
+    (state, last letter); transitions may be nondeterministic."""
+
+    letters: tuple[Letter, ...]
+    init: int
+    n_states: int
+    delta: dict[tuple[int, Letter], tuple[int, ...]]
+    stutter_accepting: frozenset[tuple[int, Letter]]
+    deterministic: bool
+    translate_seconds: float = 0.0
+    spot_states: int = 0
+    empty: bool = False
+    formula: str = ""
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_transitions(self) -> int:
+        return sum(len(v) for v in self.delta.values())
+
+    def succ(self, q: int, a: Letter) -> list[int]:
+        return list(self.delta.get((q, a), ()))
+
+    def final_ok(self, q: int, a: Letter) -> bool:
+        return (q, a) in self.stutter_accepting
+
+    def run(self, word) -> bool:
+        """Is word + (last letter)^omega accepted?"""
+        if self.empty or not word:
+            return False
+        cur = {self.init}
+        for a in word:
+            cur = {t for q in cur for t in self.succ(q, _letter(a))}
+        return any(self.final_ok(q, _letter(word[-1])) for q in cur)
 
 
-def _translate_now(text: str, letters: tuple[str, ...]) -> DFA:
+def _letter(a) -> Letter:
+    return (a,) if isinstance(a, str) else tuple(a)
+
+
+def _props(letters) -> list[str]:
+    return sorted({p for a in letters for p in a})
+
+
+def cube(a: Letter, props) -> str:
+    """The letter as a conjunction over every proposition (true ones plain, others negated)."""
+    return " & ".join(p if p in a else f"!{p}" for p in props)
+
+
+def valid_letters(letters) -> str:
+    """G(the position carries one of the letters): exactly one region (and one foot)."""
+    props = _props(letters)
+    return "G(" + " | ".join(f"({cube(a, props)})" for a in letters) + ")"
+
+
+def _tabulate(aut, letters):
     import spot
     from spot import buddy
 
+    d = aut.get_dict()
+    props = _props(letters)
+    cubes = {a: spot.formula_to_bdd(spot.formula(cube(a, props)), d, aut) for a in letters}
+    table: dict[tuple[int, Letter], list[int]] = {}
+    for s in range(aut.num_states()):
+        for e in aut.out(s):
+            for a, c in cubes.items():
+                if (e.cond & c) != buddy.bddfalse:
+                    table.setdefault((s, a), []).append(e.dst)
+    return table
+
+
+def _translate_now(text: str, letters: tuple[Letter, ...], semantics: str = "ltlf"):
+    import spot
+
     t0 = time.process_time()
-    f = spot.formula(f"({text}) & {exactly_one(letters)}")
+    f = spot.formula(f"({text}) & {valid_letters(letters)}")
+    if semantics == "stutter":
+        return _stutter_now(f, letters, t0, text)
     aut = spot.translate(spot.from_ltlf(f, ALIVE), "buchi", "deterministic", "sbacc")
     fin = spot.to_finite(aut, ALIVE)
-    d = fin.get_dict()
-    cubes = {}
-    for a in letters:
-        cube = " & ".join([a] + [f"!{o}" for o in letters if o != a])
-        cubes[a] = spot.formula_to_bdd(spot.formula(cube), d, fin)
     n = fin.num_states()
-    table: dict[tuple[int, str], int] = {}
-    for s in range(n):
-        for e in fin.out(s):
-            for a, cube in cubes.items():
-                if (e.cond & cube) != buddy.bddfalse:
-                    table[(s, a)] = e.dst
+    table = {k: v[0] for k, v in _tabulate(fin, letters).items()}
     accepting = {s for s in range(n) if fin.state_is_accepting(s)}
     init = fin.get_init_state_number()
     secs = time.process_time() - t0
     return _trim(letters, init, n, accepting, table, secs, n, text)
+
+
+def _stutter_now(f, letters, t0, text) -> StutterAutomaton:
+    import spot
+
+    aut = spot.translate(f, "buchi", "deterministic", "sbacc")
+    n = aut.num_states()
+    table = {k: tuple(sorted(set(v))) for k, v in _tabulate(aut, letters).items()}
+    acc = {s for s in range(n) if aut.state_is_accepting(s)}
+    good = set()
+    for a in letters:
+        # states on an a-cycle through an accepting state, then everything that reaches one by a
+        def a_reach(q):
+            seen, stack = set(), [q]
+            while stack:
+                for t in table.get((stack.pop(), a), ()):
+                    if t not in seen:
+                        seen.add(t)
+                        stack.append(t)
+            return seen
+        cyc = {s for s in acc if s in a_reach(s)}
+        for q in range(n):
+            if q in cyc or a_reach(q) & cyc:
+                good.add((q, a))
+    det = all(len(v) <= 1 for v in table.values())
+    return StutterAutomaton(tuple(letters), aut.get_init_state_number(), n, table, frozenset(good),
+                            det, time.process_time() - t0, n, not good, text)
 
 
 def _trim(letters, init, n, accepting, table, secs, spot_states, text) -> DFA:
@@ -111,32 +212,34 @@ def _trim(letters, init, n, accepting, table, secs, spot_states, text) -> DFA:
                delta, secs, spot_states, False, text)
 
 
-def _child(conn, text, letters):
+def _child(conn, text, letters, semantics):
     try:
-        conn.send(("ok", _translate_now(text, letters)))
+        conn.send(("ok", _translate_now(text, letters, semantics)))
     except Exception as exc:  # pragma: no cover - reported to the parent
         conn.send(("error", f"{exc.__class__.__name__}: {exc}"))
     finally:
         conn.close()
 
 
-_CACHE: dict[tuple[str, tuple[str, ...]], DFA] = {}
+_CACHE: dict[tuple, object] = {}
 
 
-def translate(formula, letters, time_limit: float | None = DEFAULT_TIME_LIMIT) -> DFA:
-    """The trimmed minimal DFA of ``formula`` over ``letters``; raises TranslationTimeout."""
+def translate(formula, letters, time_limit: float | None = DEFAULT_TIME_LIMIT, semantics: str = "ltlf"):
+    """The tabulated automaton of ``formula`` over ``letters`` (region names, or tuples of the
+    propositions true at a position): a trimmed minimal DFA for ``ltlf``, a
+    :class:`StutterAutomaton` for ``stutter``. Raises TranslationTimeout."""
     text = str(formula)
-    letters = tuple(letters)
-    key = (text, letters)
+    letters = tuple(_letter(a) for a in letters)
+    key = (text, letters, semantics)
     if key in _CACHE:
         return _CACHE[key]
     if time_limit is None:
-        dfa = _translate_now(text, letters)
+        dfa = _translate_now(text, letters, semantics)
     else:
         ctx = mp.get_context("fork")
         parent, child = ctx.Pipe(duplex=False)
         t0 = time.perf_counter()
-        proc = ctx.Process(target=_child, args=(child, text, letters), daemon=True)
+        proc = ctx.Process(target=_child, args=(child, text, letters, semantics), daemon=True)
         proc.start()
         child.close()
         if not parent.poll(time_limit):

@@ -68,6 +68,8 @@ def _instance_args(p, many_encodings=False):
     p.add_argument("--formulation", default="tight", help="tight (default) or paper")
     p.add_argument("--solver", default="scip", help="scip or cvxpy:NAME")
     p.add_argument("--time-limit", type=_positive("--time-limit"), default=None, help="seconds per solve")
+    p.add_argument("--semantics", default="ltlf", help="ltlf (finite traces, default) or stutter "
+                   "(the last stance held forever: infinite-word LTL)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
 
 
@@ -105,13 +107,15 @@ def cmd_solve(args) -> int:
     from ..solvers import parse_solver
     sc = _load(args)
     api.check_encoding(args.encoding)
+    api.check_semantics(args.semantics)
     solver = parse_solver(args.solver)
-    row = api.solve(sc, args.encoding, args.formulation, solver, args.time_limit)
+    row = api.solve(sc, args.encoding, args.formulation, solver, args.time_limit, semantics=args.semantics)
     if args.json:
         print(json.dumps(_clean(row)))
     else:
         print(f"{sc.name}: {sc.formula}  (N = {sc.horizon}, encoding {row['encoding']}, "
-              f"formulation {row['formulation']}, solver {row['solver']})")
+              f"formulation {row['formulation']}, solver {row['solver']}"
+              + (f", {args.semantics} semantics" if args.semantics != "ltlf" else "") + ")")
         print(f"status {row['status']}  objective {_fmt(row.get('objective'), '.6f')}  "
               f"dual bound {_fmt(row.get('dual_bound'), '.6f')}  gap {_fmt(row.get('gap'), '.2e')}  "
               f"nodes {_fmt(row.get('nodes'), 'd') if row.get('nodes') is not None else '-'}")
@@ -119,6 +123,8 @@ def cmd_solve(args) -> int:
               f"continuous {row.get('continuous')}  constraints {row.get('constraints')}  "
               f"build {_fmt(row.get('build_seconds'), '.2f')} s  solve {_fmt(row.get('solve_seconds'), '.2f')} s")
         if row.get("trace"):
+            if sc.contact_ordering:
+                print("feet  " + " ".join("L" if f == "left" else "R" for f in row["feet"]))
             print("trace " + " ".join(row["trace"]) +
                   f"  (plan verified: {row.get('plan_ok')}, trace verified: {row.get('trace_ok')})")
         if row.get("message"):
@@ -173,7 +179,8 @@ def cmd_compare(args) -> int:
     for e in encs:
         api.check_encoding(e)
     solver = parse_solver(args.solver)
-    out = api.compare(sc, encs, args.formulation, solver, args.time_limit)
+    api.check_semantics(args.semantics)
+    out = api.compare(sc, encs, args.formulation, solver, args.time_limit, semantics=args.semantics)
     if args.json:
         print(json.dumps(_clean(out)))
     else:
@@ -217,8 +224,9 @@ def cmd_cross(args) -> int:
     encs = _encoding_list(args.encodings)
     solver = parse_solver(args.solver)
     out = args.out or f"results/cross-{sc.name}.csv"
+    api.check_semantics(args.semantics)
     res = cross(sc, args.random, args.seed, args.size, encs, args.formulation, solver,
-                args.time_limit, out, quiet=args.quiet)
+                args.time_limit, out, quiet=args.quiet, semantics=args.semantics)
     for d in res["disagreements"]:
         print(f"DISAGREE on {d['formula']}")
         for p in d["problems"]:
@@ -270,6 +278,37 @@ def cmd_bench(args) -> int:
     return _exit_for(rows)
 
 
+def cmd_reach(args) -> int:
+    from .. import api
+    from ..solvers import parse_solver
+    sc = _load(args)
+    api.check_encoding(args.encoding)
+    res = api.reach(sc, args.region, args.within, args.min, args.encoding, args.formulation,
+                    parse_solver(args.solver), args.time_limit)
+    last = res["rows"][-1]
+    if args.json:
+        print(json.dumps(_clean(res)))
+    else:
+        K = res["within"]
+        if res["reachable"] is True:
+            first = next(k for k, r in enumerate(last["trace"]) if r == args.region) + 1
+            print(f"{args.region} is reachable within {K} footsteps"
+                  + (" (the smallest such K)" if args.min else "")
+                  + f": footstep {first} in {args.region}; witness plan (verified: {last['trace_ok']}):")
+            print("trace " + " ".join(last["trace"]))
+        elif res["reachable"] is False:
+            print(f"{args.region} is not reachable within {K} footsteps (the solver proved infeasibility)")
+        else:
+            print(f"undecided within {K} footsteps: {last['status']} {last.get('message', '')}")
+    if args.plot and last.get("footsteps"):
+        from .plot import draw_plan
+        draw_plan(sc.with_(formula=last["formula"], horizon=len(last["footsteps"])), last["footsteps"],
+                  last["trace"], args.plot)
+    if res["reachable"] is None:
+        return EXIT_ERROR if last["status"] == "error" else EXIT_UNPROVEN
+    return EXIT_PROVEN
+
+
 def cmd_figures(args) -> int:
     from pathlib import Path
     from .figures import draw_all
@@ -312,6 +351,19 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--resume", action="store_true", help="skip runs already in the table")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=cmd_bench)
+
+    r = sub.add_parser("reach", help="accessibility: can footstep K (or earlier) be in a region?")
+    r.add_argument("scenario")
+    r.add_argument("--region", required=True)
+    r.add_argument("--within", type=_int_at_least("--within", 1), required=True, help="K, a footstep number (1-based)")
+    r.add_argument("--min", action="store_true", help="search the smallest K up to --within")
+    r.add_argument("--encoding", default="direct-tight")
+    r.add_argument("--formulation", default="tight")
+    r.add_argument("--solver", default="scip")
+    r.add_argument("--time-limit", type=_positive("--time-limit"))
+    r.add_argument("--json", action="store_true")
+    r.add_argument("--plot", help="draw the witness plan to FILE.png")
+    r.set_defaults(func=cmd_reach, formula=None, horizon=None, goal=None)
 
     g = sub.add_parser("figures", help="draw every figure from a saved table")
     g.add_argument("table")

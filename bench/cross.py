@@ -28,10 +28,13 @@ def random_formulas(props, k: int, seed: int, size=(5, 15)) -> list[str]:
 
 
 def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, formulation="tight",
-          solver="scip", time_limit=None, out=None, quiet=False, formulas=None) -> dict:
+          solver="scip", time_limit=None, out=None, quiet=False, formulas=None,
+          semantics="ltlf") -> dict:
     """Run the cross-check; returns {'rows', 'disagreements', 'counts'}; rows appended to ``out``."""
     encodings = list(encodings)
-    formulas = formulas if formulas is not None else random_formulas(scenario.region_names, k, seed, size)
+    if formulas is None:  # with contact ordering the feet are propositions too
+        props = scenario.propositions if scenario.contact_ordering else scenario.region_names
+        formulas = random_formulas(props, k, seed, size)
     table = CsvAppender(out) if out else None
     rows, disagreements = [], []
     counts = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}
@@ -44,7 +47,8 @@ def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, fo
             for e in encodings:
                 run = {"suite": "cross", "case": f"{scenario.name}#{i}", "encoding": e,
                        "formulation": formulation, "repeat": 0, "solver": solver,
-                       "time_limit": time_limit, "seed": seed, "scenario_data": sc.to_dict()}
+                       "time_limit": time_limit, "seed": seed, "scenario_data": sc.to_dict(),
+                       "semantics": semantics}
                 group.append(execute(run))
             ok, problems = api.agree(group)
             for r in group:

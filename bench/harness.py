@@ -140,7 +140,8 @@ def execute(run: dict) -> dict:
     if not run["solver"] == "scip":
         settings = None  # SCIP parameters mean nothing to another backend
     row = api.solve(sc, run["encoding"], run["formulation"], run["solver"], run["time_limit"],
-                    settings=settings, floor=run.get("floor", False))
+                    settings=settings, floor=run.get("floor", False),
+                    semantics=run.get("semantics", "ltlf"))
     meta = {k: run[k] for k in ("suite", "case", "repeat")}
     meta.update(machine())
     meta.update(start_time=start, time_limit=run["time_limit"], threads=1,

@@ -55,7 +55,12 @@ class RecursiveEncoding(Encoding):
         return x
 
     # ---------------------------------------------------------------------------------
-    def encode(self, fm, formula, **options) -> dict:
+    def encode(self, fm, formula, semantics: str = "ltlf", **options) -> dict:
+        """Under ``stutter`` semantics position N-1 is its own successor (the last stance held
+        forever): X and X[!] at N-1 read N-1; the temporal operators' base cases at N-1 are the
+        fixpoints of their expansion laws there (a U b: b, a R b: b, a W b: a | b, a M b: a & b,
+        F a, G a: a), which are the same as on finite traces."""
+        self.stutter = semantics == "stutter"
         self.fm, self.m, self.N = fm, fm.model, fm.N
         self.memo: dict[tuple[str, int], Expr] = {}
         self.ids: dict[str, int] = {}
@@ -127,6 +132,8 @@ class RecursiveEncoding(Encoding):
         elif kind in ("X", "strong_X"):
             if k + 1 < self.N:
                 e = self.ind(ch[0], k + 1)
+            elif self.stutter:  # the last position is its own successor
+                e = self.ind(ch[0], k)
             else:  # past the last position: weak X holds, strong X fails
                 e = Expr.constant(1.0 if kind == "X" else 0.0)
         else:
@@ -188,6 +195,8 @@ class RecursiveEncoding(Encoding):
         if kind in ("X", "strong_X"):
             if k + 1 < N:
                 self.assert_at(ch[0], k + 1)
+            elif self.stutter:
+                self.assert_at(ch[0], k)
             elif kind == "strong_X":
                 m.eq(Expr.constant(0.0), 1.0, f"strongX_at_end[{k}]")
             return

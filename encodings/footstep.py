@@ -165,9 +165,11 @@ def foot(k: int) -> str:
     return "left" if k % 2 == 0 else "right"
 
 
-def circle_offsets(offsets, k: int):
-    """Circle centres for step k in the previous footstep's frame (given for a right foot)."""
-    return [(px, py) if foot(k) == "right" else (px, -py) for px, py in offsets]
+def circle_offsets(offsets, k: int, which: str | None = None):
+    """Circle centres for step k (made by foot ``which``, default the alternation's) in the
+    previous footstep's frame; offsets are given for a right foot and mirrored for a left one."""
+    which = which or foot(k)
+    return [(px, py) if which == "right" else (px, -py) for px, py in offsets]
 
 
 @dataclass
@@ -190,9 +192,39 @@ class FootstepModel:
     def N(self) -> int:
         return len(self.x)
 
-    def atom(self, region: str, k: int) -> Expr:
-        """The indicator of proposition ``region`` at position k: H[region, k]."""
-        return self.H[region][k]
+    #: contact ordering: LL[k], RL[k] for k >= 2 (None with the fixed alternation)
+    LL: list | None = None
+    RL: list | None = None
+
+    def foot_indicator(self, which: str, k: int) -> Expr:
+        """1 iff foot ``which`` makes footstep k: a constant with the fixed alternation (and
+        for the two fixed footsteps), LL[k] or RL[k] under contact ordering."""
+        if self.LL is None or k < 2:
+            return Expr.constant(1.0 if foot(k) == which else 0.0)
+        return self.LL[k] if which == "left" else self.RL[k]
+
+    def atom(self, name: str, k: int) -> Expr:
+        """The indicator of a proposition at position k: H[name, k], or a foot indicator."""
+        if name in ("left", "right"):
+            return self.foot_indicator(name, k)
+        return self.H[name][k]
+
+    def feet_of(self, values) -> list[str]:
+        return ["left" if self.foot_indicator("left", k).value(values) > 0.5 else "right"
+                for k in range(self.N)]
+
+    def quad_implies(self, terms, r2: float, zs: list, name: str) -> None:
+        """``all z = 1 => sum e^2 <= r2``:  sum e^2 <= r2 + M (len(zs) - sum z), M = 1000
+        (paper) or the largest violation over the bounds (tight)."""
+        if not zs:
+            self.model.add_quad(terms, r2, name)
+            return
+        if self.formulation == "paper":
+            M = PAPER_M
+        else:
+            M = max(0.0, sum(w * max(lo * lo, hi * hi) for w, e in terms
+                             for lo, hi in [e.bounds(self.model.lb, self.model.ub)]) - r2)
+        self.model.add_quad(terms, r2 + M * (len(zs) - sum_exprs(zs)), name)
 
     def implication_M(self, expr: Expr, paper_M: float = PAPER_M) -> float:
         """Big-M for ``z = 1 => expr <= 0``: PAPER_M, or max(expr) over the bounds when tight."""
@@ -314,12 +346,36 @@ def build(scenario, formulation: str = "tight") -> FootstepModel:
             continue
         m.add_row(d, -sc.max_turn, sc.max_turn, f"turn[{k}]")
 
-    # two-circle reachability in the previous footstep's frame
-    for k in range(2, N):
-        for i, ((px, py), r) in enumerate(zip(circle_offsets(sc.offsets, k), sc.radii)):
+    # contact ordering: which foot makes each step after the fixed two
+    if sc.contact_ordering:
+        fm.LL, fm.RL = [None, None], [None, None]
+        for k in range(2, N):
+            fm.LL.append(m.binary(f"LL[{k}]", "foot"))
+            fm.RL.append(m.binary(f"RL[{k}]", "foot"))
+            m.eq(fm.LL[k] + fm.RL[k], 1.0, f"one_foot[{k}]")
+        if sc.contact_ordering is True:  # the paper's alternation rows (big-M; M = 1 when tight)
+            Ma = PAPER_M if not tight else 1.0
+            for k in range(2, N):
+                for prev, nxt in (("left", "right"), ("right", "left")):
+                    m.ge(fm.foot_indicator(nxt, k), 1 - Ma * (1 - fm.foot_indicator(prev, k - 1)),
+                         f"alternate[{prev},{k}]")
+
+    # two-circle reachability in the previous footstep's frame, and the regions' own circles
+    def circle_rows(offsets, radii, k, which, zs, tag):
+        for i, ((px, py), r) in enumerate(zip(circle_offsets(offsets, k, which), radii)):
             ex = fm.x[k] - fm.x[k - 1] - (px * fm.c[k - 1] - py * fm.s[k - 1])
             ey = fm.y[k] - fm.y[k - 1] - (px * fm.s[k - 1] + py * fm.c[k - 1])
-            m.add_quad([(1.0, ex), (1.0, ey)], r * r, f"reach[{k},{i}]")
+            fm.quad_implies([(1.0, ex), (1.0, ey)], r * r, zs, f"{tag}[{k},{i}]")
+
+    for k in range(2, N):
+        feet = [foot(k)] if not sc.contact_ordering else ["left", "right"]
+        for which in feet:
+            zf = [fm.foot_indicator(which, k)] if sc.contact_ordering else []
+            circle_rows(sc.offsets, sc.radii, k, which, zf, f"reach_{which}")
+            for r in sc.regions:
+                if r.stride is not None and m.ub[m.var_index(fm.H[r.name][k])] > 0:
+                    circle_rows(r.stride[0], r.stride[1], k, which, zf + [fm.H[r.name][k]],
+                                f"stride_{r.name}_{which}")
 
     # quadratic cost through epigraph variables
     terms: list[tuple[float, Expr, str]] = []

@@ -46,6 +46,12 @@ def check_encoding(name: str) -> str:
     return name
 
 
+def check_semantics(name: str) -> str:
+    if name not in fl.SEMANTICS:
+        raise InputError(f"--semantics: unknown semantics {name!r} (ltlf or stutter)")
+    return name
+
+
 def check_formulation(name: str) -> str:
     try:
         parse_formulation(name)
@@ -55,14 +61,15 @@ def check_formulation(name: str) -> str:
 
 
 def build(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
-          translate_time_limit: float | None = 60.0) -> Instance:
+          translate_time_limit: float | None = 60.0, semantics: str = "ltlf") -> Instance:
     """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
     check_encoding(encoding)
     check_formulation(formulation)
     f = scenario.parsed_formula()
     t0 = time.perf_counter()
     fm = build_footstep(scenario, formulation)
-    facts = ENCODINGS[encoding]().encode(fm, f, translate_time_limit=translate_time_limit) or {}
+    facts = ENCODINGS[encoding]().encode(fm, f, translate_time_limit=translate_time_limit,
+                                         semantics=semantics) or {}
     secs = time.perf_counter() - t0 - facts.get("translate_seconds", 0.0)
     return Instance(scenario, f, encoding, formulation, fm, facts, max(0.0, secs))
 
@@ -80,7 +87,7 @@ def size_row(inst: Instance) -> dict:
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
           solver: str = "scip", time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = 60.0,
-          relaxation: bool = True, floor: bool = False) -> dict:
+          relaxation: bool = True, floor: bool = False, semantics: str = "ltlf") -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
 
     With ``relaxation`` the row also carries the continuous relaxation's optimum of exactly
@@ -89,10 +96,11 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tigh
     ``floor`` it carries the time of the same instance with every discrete variable fixed at
     the plan's values (a convex QCQP): the distance of the MIP time to its limit.
     """
+    check_semantics(semantics)
     row = {"scenario": scenario.name, "formula": scenario.formula, "horizon": scenario.horizon,
-           "encoding": encoding, "formulation": formulation, "solver": solver}
+           "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics}
     try:
-        inst = build(scenario, encoding, formulation, translate_time_limit)
+        inst = build(scenario, encoding, formulation, translate_time_limit, semantics)
     except TranslationTimeout as exc:
         row.update(status="time_limit", message=f"translation: {exc}", objective=None,
                    dual_bound=None, gap=None, trace=None, trace_ok=False, footsteps=None,
@@ -108,9 +116,9 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tigh
                solver_vars=res.extra.get("solver_vars"),
                solver_constraints=res.extra.get("solver_constraints"))
     if res.values is not None:
-        poses, trace = extract_plan(inst.fm, res.values)
-        chk = verify(scenario, inst.formula, poses, trace, res.objective)
-        row.update(trace=trace, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
+        poses, trace, feet = extract_plan(inst.fm, res.values)
+        chk = verify(scenario, inst.formula, poses, trace, res.objective, feet, semantics)
+        row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
                    footsteps=[list(p) for p in poses], objective_check=chk["objective_check"])
         if not chk["plan_ok"]:
             row["status"] = "error"
@@ -202,13 +210,40 @@ def _gap_abs(r) -> float:
 
 def compare(scenario: Scenario, encodings=("direct", "direct-tight", "product", "product-relaxed"),
             formulation: str = "tight", solver: str = "scip", time_limit: float | None = None,
-            settings: dict | None = None) -> dict:
+            settings: dict | None = None, semantics: str = "ltlf") -> dict:
     """Solve the same instance with every encoding; {'agree': bool, 'problems': [...], 'rows': [...]}."""
     for e in encodings:
         check_encoding(e)
-    rows = [solve(scenario, e, formulation, solver, time_limit, settings) for e in encodings]
+    rows = [solve(scenario, e, formulation, solver, time_limit, settings, semantics=semantics)
+            for e in encodings]
     ok, problems = agree(rows)
     return {"agree": ok, "problems": problems, "rows": rows}
 
 
-__all__ = ["ENCODINGS", "Instance", "build", "solve", "compare", "agree", "load", "size_row"]
+def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,
+          encoding: str = "direct-tight", formulation: str = "tight", solver: str = "scip",
+          time_limit: float | None = None) -> dict:
+    """The paper's accessibility query: can footstep ``within`` (1-based) or an earlier one be
+    in ``region``?  Encodes F[0:K-1] region on a horizon of K footsteps (at least 3) and solves:
+    feasible means reachable (with a witness plan), a proven infeasibility means unreachable.
+    With ``minimal`` it tries K = 1, 2, ... up to ``within`` and reports the smallest reachable.
+    Returns {'region', 'within', 'reachable': True | False | None, 'rows': [...]}."""
+    if region not in scenario.region_names:
+        raise InputError(f"--region: {region!r} is not a region of {scenario.name} "
+                         f"(regions: {', '.join(scenario.region_names)})")
+    if within < 1:
+        raise InputError(f"--within: must be at least 1, got {within}")
+    rows = []
+    for K in (range(1, within + 1) if minimal else [within]):
+        sc = scenario.with_(formula=f"F[0:{K - 1}] {region}", horizon=max(3, K))
+        row = solve(sc, encoding, formulation, solver, time_limit, relaxation=False)
+        row["within"] = K
+        rows.append(row)
+        if row["status"] == "optimal" and minimal:
+            break
+    last = rows[-1]
+    verdict = {"optimal": True, "infeasible": False}.get(last["status"])
+    return {"region": region, "within": last["within"], "reachable": verdict, "rows": rows}
+
+
+__all__ = ["reach", "ENCODINGS", "Instance", "build", "solve", "compare", "agree", "load", "size_row"]

@@ -1,9 +1,14 @@
 """The formula layer: LTLf formulas over region propositions, parsed and represented by Spot.
 
 Semantics (finite traces, Spot's LTLf conventions): a trace is a list of region names, one
-per footstep; position k is footstep k+1 and exactly one region proposition holds there.
-``X`` is weak next (true at the last position), ``X[!]`` strong next (false there); the
-bounded forms ``G[a:b]``, ``F[a:b]``, ``X[n]`` are expanded by Spot's parser.
+per footstep; position k is footstep k+1 and exactly one region proposition holds there (and
+exactly one of the foot propositions ``left``, ``right``). ``X`` is weak next (true at the last
+position), ``X[!]`` strong next (false there); the bounded forms ``G[a:b]``, ``F[a:b]``,
+``X[n]`` are expanded by Spot's parser.
+
+``semantics="stutter"``: the plan's last stance is held forever, so the trace stands for the
+infinite word t_0 ... t_{N-1} t_{N-1} t_{N-1} ... and every operator has its ordinary
+infinite-word meaning (X at the end looks at the repeated last letter; X and X[!] coincide).
 """
 from __future__ import annotations
 
@@ -14,6 +19,9 @@ import spot
 from .errors import InputError
 
 #: Spot operator kinds that this project encodes (everything in LTL; no SERE operators).
+SEMANTICS = ("ltlf", "stutter")
+FEET = ("left", "right")
+
 SUPPORTED = {"tt", "ff", "ap", "Not", "And", "Or", "Implies", "Equiv", "Xor",
              "X", "strong_X", "U", "R", "W", "M", "F", "G"}
 
@@ -55,15 +63,40 @@ def atoms(f: spot.formula) -> list[str]:
     return sorted({g.ap_name() for g in subformulas(f) if g.kindstr() == "ap"})
 
 
-def holds(f: spot.formula, trace: list[str]) -> bool:
-    """Does the finite trace satisfy ``f`` at position 0?  A direct recursive LTLf evaluator.
+def uses_feet(f: spot.formula) -> bool:
+    return bool(set(atoms(f)) & set(FEET))
+
+
+def alphabet(regions, f: spot.formula) -> tuple[tuple[str, ...], ...]:
+    """The planner's letters for f, each the tuple of propositions true at a position: one
+    region, and one foot when f mentions a foot."""
+    if uses_feet(f):
+        return tuple((r, ft) for r in regions for ft in FEET)
+    return tuple((r,) for r in regions)
+
+
+def word(trace, feet, letters) -> list[tuple[str, ...]]:
+    """The plan's word over ``letters`` (region, plus foot when the letters carry feet)."""
+    with_feet = len(letters[0]) == 2
+    return [(r, ft) if with_feet else (r,) for r, ft in zip(trace, feet or [None] * len(trace))]
+
+
+def holds(f: spot.formula, trace: list, feet: list | None = None, semantics: str = "ltlf") -> bool:
+    """Does the trace satisfy ``f`` at position 0?  A direct recursive evaluator over Spot's
+    formula tree, for finite traces (``ltlf``) or the stuttered infinite word (``stutter``).
 
     Independent of every encoding and of Spot's automata: it is one of the two checks applied
-    to every reported plan.
+    to every reported plan. Under ``stutter`` positions past the end equal the last one, so the
+    ranges k..n-1 below already cover the infinite suffix; only X changes (its successor at the
+    end is the end itself).
     """
     n = len(trace)
     if n == 0:
-        raise ValueError("LTLf traces are non-empty")
+        raise ValueError("traces are non-empty")
+    if semantics not in SEMANTICS:
+        raise ValueError(f"unknown semantics {semantics!r}")
+    stutter = semantics == "stutter"
+    props = [{trace[k]} | ({feet[k]} if feet else set()) for k in range(n)]
 
     @lru_cache(maxsize=None)
     def sat(key: str, k: int) -> bool:
@@ -75,7 +108,7 @@ def holds(f: spot.formula, trace: list[str]) -> bool:
         if kind == "ff":
             return False
         if kind == "ap":
-            return trace[k] == g.ap_name()
+            return g.ap_name() in props[k]
         if kind == "Not":
             return not sat(ch[0], k)
         if kind == "And":
@@ -88,6 +121,8 @@ def holds(f: spot.formula, trace: list[str]) -> bool:
             return sat(ch[0], k) == sat(ch[1], k)
         if kind == "Xor":
             return sat(ch[0], k) != sat(ch[1], k)
+        if kind in ("X", "strong_X") and stutter:
+            return sat(ch[0], min(k + 1, n - 1))
         if kind == "X":
             return k == n - 1 or sat(ch[0], k + 1)
         if kind == "strong_X":

@@ -31,6 +31,9 @@ class Region:
     vertices: tuple[tuple[float, float], ...]
     A: np.ndarray = field(repr=False, compare=False)
     b: np.ndarray = field(repr=False, compare=False)
+    #: stride adjustment: extra reachability circles (offsets for a right foot after a left
+    #: foot, radii) for any footstep placed in this region; None for none
+    stride: tuple | None = None
 
     @staticmethod
     def from_vertices(name: str, vertices, where: str) -> "Region":
@@ -89,17 +92,25 @@ class Scenario:
     max_turn: float = PAPER_MAX_TURN
     goal_weight: tuple[float, float, float] = (300.0, 300.0, 300.0)
     step_weight: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    #: False: feet alternate (odd footsteps left); True: the paper's LL/RL binaries with its
+    #: alternation rows; "free": LL/RL binaries, the order left to the formula
+    contact_ordering: bool | str = False
     source: str = ""
 
     @property
     def region_names(self) -> list[str]:
         return [r.name for r in self.regions]
 
+    @property
+    def propositions(self) -> list[str]:
+        """Atomic propositions a formula may use: the regions and the feet."""
+        return self.region_names + list(FEET)
+
     def region(self, name: str) -> Region:
         return self.regions[self.region_names.index(name)]
 
     def parsed_formula(self):
-        return fl.parse(self.formula, self.region_names, where=self.source or self.name)
+        return fl.parse(self.formula, self.propositions, where=self.source or self.name)
 
     def with_(self, formula: str | None = None, horizon: int | None = None,
               goal: tuple[float, float, float] | None = None) -> "Scenario":
@@ -107,7 +118,7 @@ class Scenario:
         where = self.source or self.name
         out = self
         if formula is not None:
-            fl.parse(formula, self.region_names, where="--formula")
+            fl.parse(formula, self.propositions, where="--formula")
             out = replace(out, formula=formula)
         if horizon is not None:
             if horizon < 3:
@@ -122,11 +133,11 @@ class Scenario:
         return {"name": self.name, "description": self.description, "horizon": self.horizon,
                 "formula": self.formula, "goal": list(self.goal),
                 "start": {"left": list(self.start_left), "right": list(self.start_right)},
-                "regions": [{"name": r.name, "vertices": [list(v) for v in r.vertices]}
-                            for r in self.regions],
+                "regions": [_region_dict(r) for r in self.regions],
                 "reachability": {"offsets": [list(o) for o in self.offsets],
                                  "radii": list(self.radii), "max_turn": self.max_turn},
-                "cost": {"goal_weight": list(self.goal_weight), "step_weight": list(self.step_weight)}}
+                "cost": {"goal_weight": list(self.goal_weight), "step_weight": list(self.step_weight)},
+                **({"contact_ordering": self.contact_ordering} if self.contact_ordering else {})}
 
     def bounds_box(self) -> tuple[float, float, float, float]:
         """Bounding box of the region map (every footstep lies in a region)."""
@@ -140,7 +151,31 @@ def scenario_dir() -> Path:
     return Path(str(resources.files("footstep_ltl.bench") / "scenarios"))
 
 
-_TOP = {"name", "description", "horizon", "formula", "goal", "start", "regions", "reachability", "cost"}
+FEET = ("left", "right")
+
+
+def _region_dict(r: Region) -> dict:
+    out = {"name": r.name, "vertices": [list(v) for v in r.vertices]}
+    if r.stride is not None:
+        out["reachability"] = {"offsets": [list(o) for o in r.stride[0]], "radii": list(r.stride[1])}
+    return out
+
+
+def _circles(reach: dict, key: str, where: str):
+    if not ("offsets" in reach and "radii" in reach):
+        raise InputError(f"{where}: [{key}] needs offsets and radii together")
+    offs = reach["offsets"]
+    if not isinstance(offs, list) or not offs:
+        raise InputError(f"{where}: {key}.offsets must be a non-empty list of [x, y]")
+    offsets = tuple(_vec(o, 2, f"{key} offset", where) for o in offs)
+    radii = _vec(reach["radii"], len(offs), f"{key}.radii", where)
+    if any(r <= 0 for r in radii):
+        raise InputError(f"{where}: {key}.radii must be positive")
+    return offsets, radii
+
+
+_TOP = {"name", "description", "horizon", "formula", "goal", "start", "regions", "reachability", "cost",
+        "contact_ordering"}
 _REQUIRED = {"name", "horizon", "formula", "goal", "start", "regions"}
 
 
@@ -195,10 +230,11 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
         raise InputError(f"{where}: regions must be a non-empty array of tables [[regions]]")
     regions = []
     for i, r in enumerate(raw_regions):
-        r = _table(r, f"regions[{i}]", {"name", "box", "vertices"}, where)
+        r = _table(r, f"regions[{i}]", {"name", "box", "vertices", "reachability"}, where)
         rname = r.get("name")
-        if not isinstance(rname, str) or not rname.isidentifier() or rname in ("true", "false"):
-            raise InputError(f"{where}: regions[{i}] needs a name usable as a proposition (got {rname!r})")
+        if not isinstance(rname, str) or not rname.isidentifier() or rname in ("true", "false") + FEET:
+            raise InputError(f"{where}: regions[{i}] needs a name usable as a proposition, not "
+                             f"true, false, left or right (got {rname!r})")
         if ("box" in r) == ("vertices" in r):
             raise InputError(f"{where}: region {rname}: give exactly one of box or vertices")
         if "box" in r:
@@ -209,6 +245,9 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
                 raise InputError(f"{where}: region {rname}: vertices must be a list of [x, y]")
             regions.append(Region.from_vertices(
                 rname, [_vec(v, 2, f"region {rname} vertex", where) for v in verts], where))
+        if "reachability" in r:
+            rr = _table(r["reachability"], f"regions[{i}].reachability", {"offsets", "radii"}, where)
+            regions[-1] = replace(regions[-1], stride=_circles(rr, f"region {rname} reachability", where))
     names = [r.name for r in regions]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -218,15 +257,7 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
     if "reachability" in data:
         reach = _table(data["reachability"], "reachability", {"offsets", "radii", "max_turn"}, where)
         if "offsets" in reach or "radii" in reach:
-            if not ("offsets" in reach and "radii" in reach):
-                raise InputError(f"{where}: [reachability] needs offsets and radii together")
-            offs = reach["offsets"]
-            if not isinstance(offs, list) or not offs:
-                raise InputError(f"{where}: reachability.offsets must be a non-empty list of [x, y]")
-            kw["offsets"] = tuple(_vec(o, 2, "reachability offset", where) for o in offs)
-            kw["radii"] = _vec(reach["radii"], len(offs), "reachability.radii", where)
-            if any(r <= 0 for r in kw["radii"]):
-                raise InputError(f"{where}: reachability.radii must be positive")
+            kw["offsets"], kw["radii"] = _circles(reach, "reachability", where)
         if "max_turn" in reach:
             (mt,) = _vec([reach["max_turn"]], 1, "reachability.max_turn", where)
             if mt <= 0:
@@ -241,6 +272,11 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
                     raise InputError(f"{where}: cost.{key} must be non-negative")
                 kw[key] = w
 
+    co = data.get("contact_ordering", False)
+    if co not in (True, False, "free"):
+        raise InputError(f"{where}: contact_ordering must be true, false or \"free\", got {co!r}")
+    if co:
+        kw["contact_ordering"] = co
     description = data.get("description", "")
     if not isinstance(description, str):
         raise InputError(f"{where}: description must be a string")

@@ -32,7 +32,7 @@ def _moore_classes(dfa):
 def test_dfa_is_minimal_and_trimmed(text):
     dfa = translate(spot.formula(text), R)
     classes = _moore_classes(dfa)
-    partial = any((q, a) not in dfa.delta for q in range(dfa.n_states) for a in R)
+    partial = any((q, a) not in dfa.delta for q in range(dfa.n_states) for a in dfa.letters)
     assert classes == dfa.n_states + (1 if partial else 0)
     # every kept state reaches acceptance (trimmed) and the initial state is state 0
     assert dfa.init == 0
@@ -40,7 +40,7 @@ def test_dfa_is_minimal_and_trimmed(text):
         seen, stack = {q}, [q]
         while stack:
             s = stack.pop()
-            for a in R:
+            for a in dfa.letters:
                 t = dfa.delta.get((s, a))
                 if t is not None and t not in seen:
                     seen.add(t)
@@ -53,7 +53,8 @@ def test_rejecting_sink_dropped_and_reported():
     # initial state (the empty word is not accepted) and one accepting state; R2 led to the
     # rejecting sink, which is dropped with its transitions
     assert dfa.n_states == 2 and dfa.n_transitions == 4
-    assert all(a != "R2" for _, a in dfa.delta)
+    assert dfa.letters == (("R1",), ("R2",), ("R3",))
+    assert all(a != ("R2",) for _, a in dfa.delta)
     assert dfa.run(["R1", "R3"]) and not dfa.run(["R1", "R2"])
 
 

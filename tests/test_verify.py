@@ -41,7 +41,7 @@ def test_checker_accepts_the_solver_plan_and_rejects_tampering(quad):
     trace[2] = "R3"
     res = verify(quad, f, poses, trace, row["objective"])
     assert not res["trace_ok"]
-    assert any("LTLf evaluator" in e for e in res["errors"])
+    assert any("ltlf evaluator" in e for e in res["errors"])
     assert any("automaton" in e for e in res["errors"])
 
     # the fixed start moved
