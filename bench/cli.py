@@ -132,7 +132,7 @@ def cmd_solve(args) -> int:
     if args.plot and row.get("footsteps"):
         from .plot import draw_plan
         draw_plan(sc, row["footsteps"], row.get("trace"), args.plot,
-                  title=f"{sc.name}: {sc.formula} (cost {row['objective']:.4f})")
+                  title=f"{sc.name}: {sc.formula} (cost {row['objective']:.4f})", feet=row.get("feet"))
     return _exit_for([row])
 
 
@@ -303,7 +303,7 @@ def cmd_reach(args) -> int:
     if args.plot and last.get("footsteps"):
         from .plot import draw_plan
         draw_plan(sc.with_(formula=last["formula"], horizon=len(last["footsteps"])), last["footsteps"],
-                  last["trace"], args.plot)
+                  last["trace"], args.plot, feet=last.get("feet"))
     if res["reachable"] is None:
         return EXIT_ERROR if last["status"] == "error" else EXIT_UNPROVEN
     return EXIT_PROVEN
@@ -314,7 +314,13 @@ def cmd_figures(args) -> int:
     from .figures import draw_all
     if not Path(args.table).exists():
         raise InputError(f"{args.table}: no such table")
-    paths = draw_all(args.table, args.out)
+    ref = None
+    if args.reference:
+        key, _, val = args.reference.partition("=")
+        if key not in ("encoding", "formulation", "solver") or not val:
+            raise InputError(f"--reference: expected encoding=NAME, formulation=NAME or solver=NAME, got {args.reference!r}")
+        ref = {key: val}
+    paths = draw_all(args.table, args.out, ref)
     for p in paths:
         print(p)
     return EXIT_PROVEN
@@ -368,6 +374,8 @@ def build_parser() -> argparse.ArgumentParser:
     g = sub.add_parser("figures", help="draw every figure from a saved table")
     g.add_argument("table")
     g.add_argument("--out", default="results/figures")
+    g.add_argument("--reference", help="configuration the summary's ratios are taken against, "
+                   "e.g. formulation=paper (default: paper formulation if present, else encoding=direct)")
     g.set_defaults(func=cmd_figures)
     return p
 

@@ -135,7 +135,8 @@ def plans(df, out):
         d = d.sort_values("objective")
         r = d.iloc[0]
         sc = from_dict(r["scenario_data"], case)
-        fig = draw_plan(sc, r["footsteps"], r["trace"],
+        feet = r["feet"] if "feet" in r.index and isinstance(r["feet"], list) else None
+        fig = draw_plan(sc, r["footsteps"], r["trace"], feet=feet,
                         title=f"{case}: {sc.formula}\n{r['encoding']}, cost {r['objective']:.4f} ({r['status']})")
         paths += _save(fig, out, f"plan-{case}")
     return paths
@@ -144,12 +145,24 @@ def plans(df, out):
 FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxation_gaps, plans)
 
 
-def draw_all(table: str | Path, out: str | Path) -> list[Path]:
-    """Every figure of a saved table into ``out``; returns the files written."""
+def default_reference(df) -> dict:
+    """Ratios against the paper formulation when the table has several, else against direct."""
+    if df["formulation"].nunique() > 1 and "paper" in set(df["formulation"]):
+        return {"formulation": "paper"}
+    return {"encoding": "direct"}
+
+
+def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) -> list[Path]:
+    """Every figure of a saved table into ``out``, and summary.md; returns the files written."""
+    from .summary import markdown
+
     df = read(table)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for fig in FIGURES:
         paths += fig(df, out)
-    return paths
+    md = out / "summary.md"
+    md.write_text(f"Summary of `{table}` (medians over repeats)\n\n"
+                  + markdown(df, reference or default_reference(df)))
+    return paths + [md]

@@ -218,15 +218,3 @@ def group_agreement(rows: list[dict], by=("suite", "case")) -> list[tuple]:
         if not ok:
             bad.append((key, problems))
     return bad
-
-
-def summary_lines(rows: list[dict]) -> list[str]:
-    by = {}
-    for r in rows:
-        by.setdefault(r["status"], 0)
-        by[r["status"]] += 1
-    return [", ".join(f"{k} {v}" for k, v in sorted(by.items()))]
-
-
-def fmt_seconds(s) -> str:
-    return "-" if s is None or (isinstance(s, float) and math.isnan(s)) else f"{s:.2f}"

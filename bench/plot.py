@@ -12,8 +12,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
 
-def draw_plan(scenario, footsteps, trace=None, path=None, title=None, ax=None):
-    """Draw a plan; save to ``path`` (PNG/PDF by suffix) when given. Returns the figure."""
+def draw_plan(scenario, footsteps, trace=None, path=None, title=None, ax=None, feet=None):
+    """Draw a plan; save to ``path`` (PNG/PDF by suffix) when given. Returns the figure.
+    ``feet`` (left/right per footstep) defaults to the fixed alternation."""
     own = ax is None
     if own:
         fig, ax = plt.subplots(figsize=(3.5, 3.5), dpi=200)
@@ -26,7 +27,7 @@ def draw_plan(scenario, footsteps, trace=None, path=None, title=None, ax=None):
                 fontsize=7, color="#2e7d32", alpha=0.8)
     arrow = 0.12
     for k, (x, y, th) in enumerate(footsteps or []):
-        left = k % 2 == 0
+        left = (feet[k] == "left") if feet else k % 2 == 0
         ax.plot(x, y, "o" if left else "*", color="tab:blue" if left else "tab:red",
                 ms=4 if left else 6, zorder=3)
         ax.annotate("", xy=(x + arrow * math.cos(th), y + arrow * math.sin(th)), xytext=(x, y),

@@ -14,7 +14,7 @@ from functools import lru_cache
 import pandas as pd
 
 #: columns stored as JSON text in CSV
-JSON_COLUMNS = ("trace", "footsteps", "scenario_data", "problems")
+JSON_COLUMNS = ("trace", "feet", "footsteps", "scenario_data", "problems")
 
 #: identity of a run, for --resume
 KEY_COLUMNS = ("suite", "case", "encoding", "formulation", "repeat")

@@ -37,14 +37,7 @@ class Expr:
 
     # arithmetic -----------------------------------------------------------------------
     def __add__(self, other):
-        out = self.copy()
-        if isinstance(other, Expr):
-            for v, a in other.coef.items():
-                out.coef[v] = out.coef.get(v, 0.0) + a
-            out.const += other.const
-        else:
-            out.const += float(other)
-        return out
+        return sum_exprs((self, other))
 
     __radd__ = __add__
 

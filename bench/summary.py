@@ -1,0 +1,76 @@
+"""Markdown summaries of a saved results table (never re-solves): per case and configuration
+the median solve time over repeats, the ratio to a reference configuration measured in the
+same run, the floor, and the sizes."""
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+PROVEN = ("optimal", "infeasible")
+
+
+def _fmt(v, spec=".2f"):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    return format(v, spec)
+
+
+def configurations(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per (case, encoding, formulation, solver): medians over repeats."""
+    df = df.copy()
+    for col in ("floor_seconds", "relaxation_gap", "root_gap", "translate_seconds"):
+        if col not in df.columns:
+            df[col] = float("nan")
+    keys = ["case", "encoding", "formulation", "solver"]
+    g = df.groupby(keys, sort=False)
+    out = g.agg(runs=("status", "size"),
+                status=("status", lambda s: "/".join(sorted(set(s)))),
+                objective=("objective", "min"),
+                gap=("gap", "max"),
+                solve_seconds=("solve_seconds", "median"),
+                nodes=("nodes", "median"),
+                floor_seconds=("floor_seconds", "median"),
+                binaries=("binaries", "first"),
+                encoding_binaries=("encoding_binaries", "first"),
+                constraints=("constraints", "first"),
+                relaxation_gap=("relaxation_gap", "median"),
+                root_gap=("root_gap", "median"),
+                translate_seconds=("translate_seconds", "median"),
+                message=("message", lambda s: next((m for m in s if isinstance(m, str) and m), ""))).reset_index()
+    return out
+
+
+def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
+    """A markdown table; ``reference`` (e.g. {"formulation": "paper"}) names the configuration
+    every ratio is taken against, within the same case."""
+    conf = configurations(df)
+    lines = ["| case | encoding | formulation | solver | status | objective | gap | solve s (median) | ratio | nodes | floor s | MIP/floor | binaries (+enc) | rows | relax gap | root gap |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for case, d in conf.groupby("case", sort=False):
+        ref = None
+        if reference:
+            m = d
+            for k, v in reference.items():
+                m = m[m[k] == v]
+            m = m[m["solver"] == "scip"] if "solver" not in reference else m
+            if len(m):
+                ref = m.iloc[0]["solve_seconds"]
+        for _, r in d.iterrows():
+            if r["status"] == "licence_limit":
+                lines.append(f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | over licence limit | - | - | - | - | - | - | - | - | - | - | - |")
+                continue
+            ratio = "-" if ref is None or not r["solve_seconds"] else f"{ref / r['solve_seconds']:.2f}x"
+            floor = r["floor_seconds"]
+            mf = "-" if floor is None or math.isnan(floor) or floor <= 0 else f"{r['solve_seconds'] / floor:.0f}"
+            lines.append(
+                f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | {r['status']} | "
+                f"{_fmt(r['objective'], '.6f')} | {_fmt(r['gap'], '.1e')} | {_fmt(r['solve_seconds'])} | {ratio} | "
+                f"{_fmt(r['nodes'], '.0f')} | {_fmt(floor)} | {mf} | {int(r['binaries'])} (+{int(r['encoding_binaries'])}) | "
+                f"{int(r['constraints'])} | {_fmt(r['relaxation_gap'], '.3f')} | {_fmt(r['root_gap'], '.3f')} |")
+    if reference:
+        lines.append("")
+        lines.append("ratio = median solve time of the reference configuration ("
+                     + ", ".join(f"{k} {v}" for k, v in reference.items())
+                     + ", SCIP) over this configuration's, same case, same run: above 1 is faster.")
+    return "\n".join(lines) + "\n"
