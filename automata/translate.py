@@ -151,7 +151,11 @@ def _translate_now(text: str, letters: tuple[Letter, ...], semantics: str = "ltl
     aut = spot.translate(spot.from_ltlf(f, ALIVE), "buchi", "deterministic", "sbacc")
     fin = spot.to_finite(aut, ALIVE)
     n = fin.num_states()
-    table = {k: v[0] for k, v in _tabulate(fin, letters).items()}
+    tab = _tabulate(fin, letters)
+    multi = [k for k, v in tab.items() if len(set(v)) > 1]
+    if multi:  # Spot was asked for a deterministic automaton; never pick a successor silently
+        raise RuntimeError(f"Spot's automaton for {text!r} is not deterministic on {multi[0]}")
+    table = {k: v[0] for k, v in tab.items()}
     accepting = {s for s in range(n) if fin.state_is_accepting(s)}
     init = fin.get_init_state_number()
     secs = time.process_time() - t0
@@ -212,13 +216,34 @@ def _trim(letters, init, n, accepting, table, secs, spot_states, text) -> DFA:
                delta, secs, spot_states, False, text)
 
 
-def _child(conn, text, letters, semantics):
+def _child(conn, fn, args):
     try:
-        conn.send(("ok", _translate_now(text, letters, semantics)))
+        conn.send(("ok", fn(*args)))
     except Exception as exc:  # pragma: no cover - reported to the parent
         conn.send(("error", f"{exc.__class__.__name__}: {exc}"))
     finally:
         conn.close()
+
+
+def with_time_limit(fn, args, time_limit: float | None, what: str):
+    """fn(*args) in a forked process, killed after ``time_limit`` seconds (TranslationTimeout).
+    Spot holds the GIL in long translations, so threads cannot bound them; processes can."""
+    if time_limit is None:
+        return fn(*args)
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(child, fn, args), daemon=True)
+    proc.start()
+    child.close()
+    if not parent.poll(time_limit):
+        proc.kill()
+        proc.join()
+        raise TranslationTimeout(f"Spot did not finish {what} within {time_limit:g} s")
+    tag, payload = parent.recv()
+    proc.join()
+    if tag != "ok":
+        raise RuntimeError(f"{what} failed: {payload}")
+    return payload
 
 
 _CACHE: dict[tuple, object] = {}
@@ -233,24 +258,9 @@ def translate(formula, letters, time_limit: float | None = DEFAULT_TIME_LIMIT, s
     key = (text, letters, semantics)
     if key in _CACHE:
         return _CACHE[key]
-    if time_limit is None:
-        dfa = _translate_now(text, letters, semantics)
-    else:
-        ctx = mp.get_context("fork")
-        parent, child = ctx.Pipe(duplex=False)
-        t0 = time.perf_counter()
-        proc = ctx.Process(target=_child, args=(child, text, letters, semantics), daemon=True)
-        proc.start()
-        child.close()
-        if not parent.poll(time_limit):
-            proc.kill()
-            proc.join()
-            raise TranslationTimeout(f"Spot did not translate {text!r} within {time_limit:g} s")
-        tag, payload = parent.recv()
-        proc.join()
-        if tag != "ok":
-            raise RuntimeError(f"translation of {text!r} failed: {payload}")
-        dfa = payload
-        dfa.info["wall_seconds"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    dfa = with_time_limit(_translate_now, (text, letters, semantics), time_limit,
+                          f"translating {text!r}")
+    dfa.info["wall_seconds"] = time.perf_counter() - t0
     _CACHE[key] = dfa
     return dfa

@@ -127,6 +127,14 @@ def max_stride(scenario, samples: int = 2000) -> float:
     step = (nu_hi - nu_lo) / samples
     best = -math.inf
     offs, radii = scenario.offsets, scenario.radii
+    simple = nu_hi * min(math.hypot(*o) + r / nu_hi for o, r in zip(offs, radii))
+    # The sampling margin is rigorous while the lens corners move like the centres, i.e. while
+    # every pair of circles overlaps well; for nearly tangent circles use the simple bound.
+    for a in range(len(offs)):
+        for b in range(a + 1, len(offs)):
+            sep = nu_hi * math.hypot(offs[a][0] - offs[b][0], offs[a][1] - offs[b][1])
+            if sep > radii[a] + radii[b] - 0.05 or sep < abs(radii[a] - radii[b]) + 0.05:
+                return simple
     for i in range(samples + 1):
         nu = nu_lo + i * step
         # d lies in every disc, so in every pair's lens: the smallest lens bound holds
@@ -287,13 +295,14 @@ def build(scenario, formulation: str = "tight") -> FootstepModel:
         m.eq(sum_exprs(fm.H[r.name][k] for r in sc.regions), 1.0, f"onehot_H[{k}]")
         for r in sc.regions:
             h = fm.H[r.name][k]
+            # footstep k is k - 1 strides from footstep 1 (no circle ties footstep 1 to footstep 0,
+            # so footstep 0 gives no bound)
             if stride is not None and k not in fixed and (
-                    distance_to_region(r, *sc.start_right[:2]) > (k - 1) * stride + 1e-9
-                    or distance_to_region(r, *sc.start_left[:2]) > k * stride + 1e-9):
+                    distance_to_region(r, *sc.start_right[:2]) > (k - 1) * stride + 1e-9):
                 m.ub[m.var_index(h)] = 0.0  # r is out of reach at footstep k
                 continue
             if tight and k in fixed:
-                if not r.contains(fixed[k][0], fixed[k][1]):
+                if not r.contains(fixed[k][0], fixed[k][1], tol=1e-9):
                     m.ub[m.var_index(h)] = 0.0
                 continue  # a fixed footstep inside r satisfies r's rows whatever H is
             for i, (a, b) in enumerate(zip(r.A, r.b)):

@@ -11,9 +11,42 @@ from __future__ import annotations
 import math
 
 from . import formula as fl
-from .encodings.footstep import (COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE, circle_offsets,
-                                 foot, objective_of, pwl)
 from .errors import TranslationTimeout
+
+# The checker's own copy of the model's data, written from paper-scenarios.md and not imported
+# from the encodings, so that a slip there is not hidden by the same slip here.
+_PI = math.pi
+_SIN = [(-_PI, 1 - _PI, lambda t: -t - _PI), (1 - _PI, -1, lambda t: -1.0), (-1, 1, lambda t: t),
+        (1, _PI - 1, lambda t: 1.0), (_PI - 1, _PI, lambda t: -t + _PI)]
+_COS = [(-_PI, -1 - _PI / 2, lambda t: -1.0), (-1 - _PI / 2, 1 - _PI / 2, lambda t: t + _PI / 2),
+        (1 - _PI / 2, _PI / 2 - 1, lambda t: 1.0), (_PI / 2 - 1, _PI / 2 + 1, lambda t: -t + _PI / 2),
+        (_PI / 2 + 1, _PI, lambda t: -1.0)]
+THETA_RANGE = (-_PI / 2, _PI)   # the scripts' rows theta <= pi, -theta <= pi/2
+
+
+def _pwl(table, t: float) -> float:
+    for lo, hi, f in table:
+        if lo - 1e-9 <= t <= hi + 1e-9:
+            return f(t)
+    raise ValueError(f"theta {t} outside [-pi, pi]")
+
+
+def _alternating(k: int) -> str:
+    return "left" if k % 2 == 0 else "right"
+
+
+def _centres(offsets, which: str):
+    """Offsets are given for a right foot after a left one; a left foot mirrors them in y."""
+    return [(px, py if which == "right" else -py) for px, py in offsets]
+
+
+def objective(scenario, poses) -> float:
+    """The paper's cost: (f_N - g)' Q (f_N - g) + sum_j (f_{j+1} - f_j)' R (f_{j+1} - f_j)."""
+    goal = sum(q * (a - g) ** 2 for q, a, g in zip(scenario.goal_weight, poses[-1], scenario.goal))
+    steps = sum(w * (a - b) ** 2 for p, q in zip(poses[1:], poses[:-1])
+                for w, a, b in zip(scenario.step_weight, p, q))
+    return goal + steps
+
 
 TOL = 1e-5          # geometric feasibility (solver tolerances are 1e-6)
 OBJ_RTOL = 1e-4     # objective recomputed vs reported (epigraph rows hold to 1e-6 each)
@@ -41,10 +74,10 @@ def check_geometry(scenario, poses, trace, feet=None) -> list[str]:
     errors = []
     if trace is None:
         return ["H is not one-hot and integral"]
-    feet = feet or [foot(k) for k in range(len(poses))]
+    feet = feet or [_alternating(k) for k in range(len(poses))]
     if feet[:2] != ["left", "right"]:
         errors.append("the fixed footsteps are not left then right")
-    if not sc.contact_ordering and feet != [foot(k) for k in range(len(poses))]:
+    if not sc.contact_ordering and feet != [_alternating(k) for k in range(len(poses))]:
         errors.append("feet do not alternate")
     if sc.contact_ordering is True:
         for k in range(1, len(feet)):
@@ -63,13 +96,13 @@ def check_geometry(scenario, poses, trace, feet=None) -> list[str]:
             errors.append(f"footstep {k + 1}: turn {poses[k][2] - poses[k - 1][2]:.4f} exceeds {sc.max_turn:.4f}")
     for k in range(2, len(poses)):
         x0, y0, th0 = poses[k - 1]
-        c, s = pwl(COS_SEGMENTS, th0), pwl(SIN_SEGMENTS, th0)
+        c, s = _pwl(_COS, th0), _pwl(_SIN, th0)
         circles = [(sc.offsets, sc.radii, "reachability")]
         stride = sc.region(trace[k]).stride
         if stride is not None:
             circles.append((stride[0], stride[1], f"{trace[k]}'s stride"))
         for offsets, radii, what in circles:
-            for (px, py), rad in zip(circle_offsets(offsets, k, feet[k]), radii):
+            for (px, py), rad in zip(_centres(offsets, feet[k]), radii):
                 cx, cy = x0 + c * px - s * py, y0 + s * px + c * py
                 d = math.hypot(poses[k][0] - cx, poses[k][1] - cy)
                 if d > rad + TOL:
@@ -79,24 +112,17 @@ def check_geometry(scenario, poses, trace, feet=None) -> list[str]:
 
 def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
                 translate_time_limit=60.0) -> tuple[bool, list[str]]:
-    """Both trace checks; returns (ok, errors). LTLf: the word through Spot's tabulated DFA.
-    Stutter: the lasso word (the trace, then its last letter forever) intersected with Spot's
-    Büchi automaton for the formula, by Spot itself."""
-    from .automata.translate import cube, translate
-
+    """Both trace checks; returns (ok, errors). The automaton check is Spot's own: the plan
+    as a lasso word intersected with Spot's automaton for the formula (stutter: the trace then
+    its last letter forever, against ``translate(f)``; LTLf: the trace with the alive
+    proposition, then !alive forever, against ``translate(from_ltlf(f))``). It shares no code
+    with the product encodings' tabulated automata."""
     errors = []
     ev = fl.holds(formula, trace, feet, semantics)
     letters = fl.alphabet(regions, formula)
     w = fl.word(trace, feet, letters)
     try:
-        if semantics == "stutter":
-            import spot
-            props = sorted({p for a in letters for p in a})
-            cubes = [cube(a, props) for a in w]
-            lasso = spot.parse_word("; ".join(cubes[:-1] + [f"cycle{{{cubes[-1]}}}"]))
-            aut_ok = bool(lasso.as_automaton().intersects(spot.translate(formula)))
-        else:
-            aut_ok = translate(formula, letters, time_limit=translate_time_limit).run(w)
+        aut_ok = _spot_accepts(formula, w, letters, semantics, translate_time_limit)
     except TranslationTimeout as exc:
         return False, [f"trace check by automaton impossible: {exc}"]
     if not ev:
@@ -108,12 +134,39 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
     return ev and aut_ok, errors
 
 
-def verify(scenario, formula, poses, trace, objective, feet=None, semantics="ltlf") -> dict:
+ALIVE = "__alive"
+
+
+def _spot_accepts(formula, w, letters, semantics, time_limit) -> bool:
+    from .automata.translate import with_time_limit
+    return with_time_limit(_spot_accepts_now, (str(formula), w, letters, semantics), time_limit,
+                           "checking the trace")
+
+
+def _spot_accepts_now(text, w, letters, semantics) -> bool:
+    import spot
+    formula = spot.formula(text)
+    props = sorted({p for a in letters for p in a} | set(fl.atoms(formula)))
+
+    def cube(a, extra=()):
+        return " & ".join([p if p in a else f"!{p}" for p in props] + list(extra))
+
+    if semantics == "stutter":
+        text = "; ".join([cube(a) for a in w[:-1]] + [f"cycle{{{cube(w[-1])}}}"])
+        aut = spot.translate(formula)
+    else:
+        dead = " & ".join([f"!{p}" for p in props] + [f"!{ALIVE}"])
+        text = "; ".join([cube(a, [ALIVE]) for a in w] + [f"cycle{{{dead}}}"])
+        aut = spot.translate(spot.from_ltlf(formula, ALIVE))
+    return bool(spot.parse_word(text).as_automaton().intersects(aut))
+
+
+def verify(scenario, formula, poses, trace, objective_value, feet=None, semantics="ltlf") -> dict:
     """All checks of a reported plan: {'plan_ok', 'trace_ok', 'errors', 'objective_check'}."""
     errors = check_geometry(scenario, poses, trace, feet)
-    recomputed = objective_of(scenario, poses)
-    if objective is not None and abs(recomputed - objective) > OBJ_RTOL * max(1.0, abs(recomputed)):
-        errors.append(f"objective {objective:.6f} differs from the recomputed {recomputed:.6f}")
+    recomputed = objective(scenario, poses)
+    if objective_value is not None and abs(recomputed - objective_value) > OBJ_RTOL * max(1.0, abs(recomputed)):
+        errors.append(f"objective {objective_value:.6f} differs from the recomputed {recomputed:.6f}")
     trace_ok = False
     if trace is not None:
         trace_ok, terr = check_trace(formula, trace, scenario.region_names, feet, semantics)

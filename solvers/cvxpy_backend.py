@@ -88,7 +88,9 @@ def _over_free_licence(prob, name: str) -> str:
 
 #: tolerances close to SCIP's settings here, so anchors and SCIP can be compared
 CPLEX_PARAMS = {"mip.tolerances.mipgap": 1e-6, "simplex.tolerances.feasibility": 1e-8,
-                "barrier.qcpconvergetol": 1e-9}
+                "barrier.qcpconvergetol": 1e-9,
+                # the direct encoding's small m / big M is 1e-6: integrality must be finer
+                "mip.tolerances.integrality": 1e-9}
 
 
 def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: bool = False) -> SolveResult:
@@ -103,7 +105,7 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
         if time_limit is not None:
             kwargs["cplex_params"]["timelimit"] = float(time_limit)
     if name == "GUROBI":
-        kwargs.update(MIPGap=1e-6, FeasibilityTol=1e-8)
+        kwargs.update(MIPGap=1e-6, FeasibilityTol=1e-8, IntFeasTol=1e-9)
     if time_limit is not None:
         if name == "SCIP":
             kwargs["scip_params"] = {"limits/time": float(time_limit)}

@@ -110,3 +110,53 @@ def test_paper_formulation_keeps_every_row(until_small):
     assert paper.constraints > tight.constraints
     # the paper's constants: every big-M is 1000 and variables are only bounded below by -5
     assert min(paper.lb[i] for i, g in enumerate(paper.group) if g == "footstep") == -5.0
+
+
+LEVERS = ("tight+theta", "tight+prune", "tight+adj", "tight+mc", "tight+theta+prune+adj+mc")
+
+
+@pytest.mark.parametrize("formula", ["R1 U R2", "F R4 & G !R3"])
+def test_every_lever_keeps_the_optimum(quad, formula):
+    sc = quad.with_(formula=formula, horizon=5)
+    ref = api.solve(sc, "direct-tight", "paper", relaxation=False)
+    for lever in LEVERS:
+        r = api.solve(sc, "direct-tight", lever, relaxation=False)
+        assert r["status"] == ref["status"] == "optimal", lever
+        assert abs(r["objective"] - ref["objective"]) <= 1e-6 * max(1, ref["objective"]) + \
+            (r["gap"] + ref["gap"]) * max(1, ref["objective"]), lever
+
+
+def test_pruning_uses_only_bounds_the_model_implies():
+    # regression (review): the start feet 2 m apart; no circle ties footstep 1 to footstep 0,
+    # so footstep 0's distance bounds nothing and footstep 3 may sit near footstep 2
+    from footstep_ltl.scenario import from_dict
+    sc = from_dict({"name": "wide", "horizon": 3, "formula": "true", "goal": [0.0, 0.3, 0.0],
+                    "start": {"left": [0.0, 2.0, 0.0], "right": [0.0, 0.0, 0.0]},
+                    "regions": [{"name": "R0", "box": [-0.5, 0.5, 1.5, 2.5]},
+                                {"name": "R1", "box": [-0.5, 0.5, -0.5, 0.7]}]}, "wide")
+    ref = api.solve(sc, "direct-tight", "paper", relaxation=False)
+    assert ref["status"] == "optimal"
+    for lever in ("tight+prune", "tight+theta+prune+adj+mc"):
+        r = api.solve(sc, "direct-tight", lever, relaxation=False)
+        assert r["status"] == "optimal" and abs(r["objective"] - ref["objective"]) < 1e-5
+
+
+def test_max_stride_bounds_every_feasible_step(until_small):
+    """Sample steps that satisfy both circles for random orientations: none is longer."""
+    import math
+    import random
+    from footstep_ltl.encodings.footstep import (COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE,
+                                                 circle_offsets, max_stride, pwl)
+    sc = until_small
+    bound = max_stride(sc)
+    rng = random.Random(0)
+    longest = 0.0
+    for _ in range(20000):
+        th = rng.uniform(*THETA_RANGE)
+        c, s = pwl(COS_SEGMENTS, th), pwl(SIN_SEGMENTS, th)
+        d = (rng.uniform(-1, 1), rng.uniform(-1, 1))
+        k = rng.choice([2, 3])
+        if all(math.hypot(d[0] - (c * px - s * py), d[1] - (s * px + c * py)) <= r
+               for (px, py), r in zip(circle_offsets(sc.offsets, k), sc.radii)):
+            longest = max(longest, math.hypot(*d))
+    assert 0.4 < longest <= bound

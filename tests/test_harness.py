@@ -153,3 +153,16 @@ def test_shipped_suites_expand():
     scaling = harness.load_suite("scaling")
     assert {r["scenario_data"]["horizon"] for r in scaling.runs} >= {8, 40}
     assert max(len(r["scenario_data"]["regions"]) for r in scaling.runs) == 20
+
+
+def test_csv_appender_extends_the_header_without_losing_rows(tmp_path):
+    from footstep_ltl.bench.table import CsvAppender
+    p = tmp_path / "t.csv"
+    t = CsvAppender(p)
+    t.append({"case": "a", "x": 1.0, "trace": ["R1", "R2"]})
+    t.append({"case": "b", "y": 2.0})                 # a new column: header rewritten once
+    CsvAppender(p).append({"case": "c", "x": 3.0})    # reopened: appends under the same header
+    df = read(p)
+    assert list(df["case"]) == ["a", "b", "c"]
+    assert df["trace"][0] == ["R1", "R2"] and df["trace"][1] is None
+    assert df["y"][1] == 2.0 and df["x"][2] == 3.0
