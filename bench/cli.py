@@ -12,6 +12,7 @@ import math
 import re
 import sys
 
+from ..encodings.footstep import DEFAULT_FORMULATION
 from ..errors import InputError
 
 EXIT_PROVEN, EXIT_UNPROVEN, EXIT_INPUT, EXIT_ERROR, EXIT_DISAGREE = 0, 1, 2, 3, 4
@@ -65,7 +66,8 @@ def _instance_args(p, many_encodings=False):
         p.add_argument("--encodings", default="direct,direct-tight,product,product-relaxed")
     else:
         p.add_argument("--encoding", default="direct")
-    p.add_argument("--formulation", default="tight", help="tight (default) or paper")
+    p.add_argument("--formulation", default=DEFAULT_FORMULATION,
+                   help=f"paper, tight, or tight plus levers (default {DEFAULT_FORMULATION})")
     p.add_argument("--solver", default="scip", help="scip or cvxpy:NAME")
     p.add_argument("--time-limit", type=_positive("--time-limit"), default=None, help="seconds per solve")
     p.add_argument("--semantics", default="ltlf", help="ltlf (finite traces, default) or stutter "
@@ -254,7 +256,7 @@ def cmd_bench(args) -> int:
         sc = load(c["scenario"]).with_(horizon=c.get("horizon"))
         out = args.out or f"results/{suite.name}.csv"
         res = cross(sc, c.get("random", 100), c.get("seed", 1), tuple(c.get("size", [5, 15])),
-                    c.get("encodings", list(harness.DEFAULT_ENCODINGS)), "tight", "scip",
+                    c.get("encodings", list(harness.DEFAULT_ENCODINGS)), DEFAULT_FORMULATION, "scip",
                     args.time_limit or c.get("time_limit"), out, quiet=args.quiet)
         cnt = res["counts"]
         print(f"{suite.name}: {cnt}; table {out}")
@@ -364,7 +366,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--within", type=_int_at_least("--within", 1), required=True, help="K, a footstep number (1-based)")
     r.add_argument("--min", action="store_true", help="search the smallest K up to --within")
     r.add_argument("--encoding", default="direct-tight")
-    r.add_argument("--formulation", default="tight")
+    r.add_argument("--formulation", default=DEFAULT_FORMULATION)
     r.add_argument("--solver", default="scip")
     r.add_argument("--time-limit", type=_positive("--time-limit"))
     r.add_argument("--json", action="store_true")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import spot
 
 from .. import api
+from ..encodings.footstep import DEFAULT_FORMULATION
 from .harness import execute, _progress
 from .table import CsvAppender
 
@@ -27,7 +28,7 @@ def random_formulas(props, k: int, seed: int, size=(5, 15)) -> list[str]:
     return [str(f) for f in gen]
 
 
-def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, formulation="tight",
+def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, formulation=DEFAULT_FORMULATION,
           solver="scip", time_limit=None, out=None, quiet=False, formulas=None,
           semantics="ltlf") -> dict:
     """Run the cross-check; returns {'rows', 'disagreements', 'counts'}; rows appended to ``out``."""

@@ -15,6 +15,7 @@ import sys
 import tomllib
 
 from .. import api
+from ..encodings.footstep import DEFAULT_FORMULATION
 from ..errors import InputError
 from ..scenario import from_dict, load
 from .. import solvers
@@ -82,7 +83,7 @@ def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = 
             encs = case.get("encodings", data.get("encodings", list(DEFAULT_ENCODINGS)))
             for e in encs:
                 api.check_encoding(e)
-            forms = case.get("formulations", data.get("formulations", ["tight"]))
+            forms = case.get("formulations", data.get("formulations", [DEFAULT_FORMULATION]))
             for form in forms:
                 api.check_formulation(form)
             # repeats outermost, so configurations are measured side by side in every round

@@ -52,6 +52,9 @@ COS_SEGMENTS = (
 )
 
 FORMULATIONS = ("tight", "paper")
+#: the default: tight with every exact lever; fastest in the perf suite (results/perf.csv,
+#: README "Performance"), same optimum as ``paper`` on every test instance
+DEFAULT_FORMULATION = "tight+theta+prune+adj+mc"
 #: exact improvements on top of ``tight`` (``--formulation tight+theta+prune+mc``)
 LEVERS = {
     "theta": "theta_k within start +- (k-1) max_turn (implied by the turning rows); s, c bounds "
@@ -250,7 +253,7 @@ class FootstepModel:
         self.model.le(expr, M * (1 - z), name)
 
 
-def build(scenario, formulation: str = "tight") -> FootstepModel:
+def build(scenario, formulation: str = DEFAULT_FORMULATION) -> FootstepModel:
     """The footstep model of ``scenario`` in the given formulation (see module docstring)."""
     base, levers = parse_formulation(formulation)
     sc = scenario

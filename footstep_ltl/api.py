@@ -10,7 +10,7 @@ from . import formula as fl
 from .automata.product import ProductEncoding, ProductRelaxedEncoding
 from .encodings.direct import DirectEncoding
 from .encodings.direct_tight import DirectTightEncoding
-from .encodings.footstep import build as build_footstep, parse_formulation
+from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, parse_formulation
 from .errors import InputError, TranslationTimeout
 from .scenario import Scenario, load
 from . import solvers
@@ -60,7 +60,7 @@ def check_formulation(name: str) -> str:
     return name
 
 
-def build(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
+def build(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
           translate_time_limit: float | None = 60.0, semantics: str = "ltlf") -> Instance:
     """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
     check_encoding(encoding)
@@ -84,7 +84,7 @@ def size_row(inst: Instance) -> dict:
             "translate_seconds": inst.facts.get("translate_seconds", 0.0)}
 
 
-def solve(scenario: Scenario, encoding: str = "direct", formulation: str = "tight",
+def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
           solver: str = "scip", time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = 60.0,
           relaxation: bool = True, floor: bool = False, semantics: str = "ltlf") -> dict:
@@ -196,7 +196,7 @@ def agree(rows: list[dict]) -> tuple[bool, list[str]]:
 
 def _label(r) -> str:
     parts = [r["encoding"]]
-    for key, default in (("formulation", "tight"), ("solver", "scip")):
+    for key, default in (("formulation", DEFAULT_FORMULATION), ("solver", "scip")):
         if r.get(key, default) != default:
             parts.append(str(r[key]))
     return "/".join(parts)
@@ -209,7 +209,7 @@ def _gap_abs(r) -> float:
 
 
 def compare(scenario: Scenario, encodings=("direct", "direct-tight", "product", "product-relaxed"),
-            formulation: str = "tight", solver: str = "scip", time_limit: float | None = None,
+            formulation: str = DEFAULT_FORMULATION, solver: str = "scip", time_limit: float | None = None,
             settings: dict | None = None, semantics: str = "ltlf") -> dict:
     """Solve the same instance with every encoding; {'agree': bool, 'problems': [...], 'rows': [...]}."""
     for e in encodings:
@@ -221,7 +221,7 @@ def compare(scenario: Scenario, encodings=("direct", "direct-tight", "product", 
 
 
 def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,
-          encoding: str = "direct-tight", formulation: str = "tight", solver: str = "scip",
+          encoding: str = "direct-tight", formulation: str = DEFAULT_FORMULATION, solver: str = "scip",
           time_limit: float | None = None) -> dict:
     """The paper's accessibility query: can footstep ``within`` (1-based) or an earlier one be
     in ``region``?  Encodes F[0:K-1] region on a horizon of K footsteps (at least 3) and solves:

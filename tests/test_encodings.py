@@ -2,12 +2,12 @@
 import pytest
 
 from footstep_ltl import api
-from footstep_ltl.encodings.footstep import build as build_footstep
+from footstep_ltl.encodings.footstep import DEFAULT_FORMULATION, build as build_footstep
 
 ALL = ("direct", "direct-tight", "product", "product-relaxed")
 
 
-def _agree(sc, formula, encodings=ALL, formulation="tight"):
+def _agree(sc, formula, encodings=ALL, formulation=DEFAULT_FORMULATION):
     out = api.compare(sc.with_(formula=formula), encodings, formulation)
     assert out["agree"], out["problems"]
     return out["rows"]
@@ -83,12 +83,13 @@ def test_proposition_absent_from_the_plan(quad):
 
 def test_formulations_agree(quad, until_small):
     for sc, f in ((quad, "R1 U R2"), (quad, "F R4"), (until_small, "(R1 | R2) U R3")):
-        t = _agree(sc, f, ("direct", "product-relaxed"), "tight")
         p = _agree(sc, f, ("direct", "product-relaxed"), "paper")
-        assert t[0]["status"] == p[0]["status"]
-        if t[0]["status"] == "optimal":
-            assert abs(t[0]["objective"] - p[0]["objective"]) <= 1e-6 * max(1, abs(t[0]["objective"])) \
-                + t[0]["gap"] * max(1, abs(t[0]["objective"])) + p[0]["gap"] * max(1, abs(p[0]["objective"]))
+        for form in ("tight", DEFAULT_FORMULATION):
+            t = _agree(sc, f, ("direct", "product-relaxed"), form)
+            assert t[0]["status"] == p[0]["status"]
+            if t[0]["status"] == "optimal":
+                assert abs(t[0]["objective"] - p[0]["objective"]) <= 1e-6 * max(1, abs(t[0]["objective"])) \
+                    + t[0]["gap"] * max(1, abs(t[0]["objective"])) + p[0]["gap"] * max(1, abs(p[0]["objective"]))
 
 
 @pytest.mark.parametrize("N", [5, 7])
