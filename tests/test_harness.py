@@ -166,3 +166,15 @@ def test_csv_appender_extends_the_header_without_losing_rows(tmp_path):
     assert list(df["case"]) == ["a", "b", "c"]
     assert df["trace"][0] == ["R1", "R2"] and df["trace"][1] is None
     assert df["y"][1] == 2.0 and df["x"][2] == 3.0
+
+
+def test_python_api_returns_dataframes(quad, tmp_path):
+    import footstep_ltl as fl
+    df = fl.compare(quad.with_(formula="R1 U R2", horizon=5), encodings=["direct", "product-relaxed"])
+    assert isinstance(df, pd.DataFrame) and len(df) == 2 and df.attrs["agree"] is True
+    one = fl.solve(str(DATA / "quad.toml"), encoding="direct-tight", relaxation=False)
+    assert one.loc[0, "status"] == "optimal" and one.loc[0, "trace_ok"]
+    cr = fl.cross(quad.with_(horizon=5), random=2, seed=4, encodings=["direct", "direct-tight"])
+    assert len(cr) == 4 and cr.attrs["counts"]["disagree"] == 0
+    table = fl.run_suite(str(_suite(tmp_path)), str(tmp_path / "api.csv"))
+    assert len(table) == 6 and set(table["encoding"]) == {"direct-tight", "product-relaxed"}

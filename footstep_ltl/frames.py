@@ -1,0 +1,63 @@
+"""The Python API as pandas DataFrames: the same operations as the command line.
+
+>>> import footstep_ltl as fl
+>>> sc = fl.load("paper-until").with_(horizon=7)
+>>> df = fl.compare(sc)                    # one row per encoding; df.attrs["agree"]
+"""
+from __future__ import annotations
+
+import pandas as pd
+
+from . import api
+from .scenario import Scenario, load
+
+
+def _scenario(sc) -> Scenario:
+    return sc if isinstance(sc, Scenario) else load(sc)
+
+
+def solve(scenario, **kw) -> pd.DataFrame:
+    """One verified solve as a one-row DataFrame (keywords as :func:`footstep_ltl.api.solve`)."""
+    return pd.DataFrame([api.solve(_scenario(scenario), **kw)])
+
+
+def compare(scenario, encodings=tuple(api.ENCODINGS), **kw) -> pd.DataFrame:
+    """One row per encoding; ``attrs['agree']`` and ``attrs['problems']`` say whether they agree."""
+    out = api.compare(_scenario(scenario), tuple(encodings), **kw)
+    df = pd.DataFrame(out["rows"])
+    df.attrs.update(agree=out["agree"], problems=out["problems"])
+    return df
+
+
+def cross(scenario, random: int, seed: int, **kw) -> pd.DataFrame:
+    """The random cross-check: one row per (formula, encoding); ``attrs['counts']`` and
+    ``attrs['disagreements']`` as printed by ``footstep-ltl cross``."""
+    from .bench.cross import cross as run
+    res = run(_scenario(scenario), random, seed, quiet=kw.pop("quiet", True), **kw)
+    df = pd.DataFrame(res["rows"])
+    df.attrs.update(counts=res["counts"], disagreements=res["disagreements"])
+    return df
+
+
+def run_suite(suite: str, out: str, repeat: int | None = None, time_limit: float | None = None,
+              jobs: int = 1, cluster: str | None = None, resume: bool = False) -> pd.DataFrame:
+    """Run a benchmark suite into the table ``out`` (appended row by row) and return the table."""
+    from .bench import harness
+    from .bench.table import read
+    s = harness.load_suite(suite, repeat, time_limit)
+    harness.run_runs(s.runs, out, jobs=jobs, cluster=cluster, resume=resume, quiet=True)
+    return read(out)
+
+
+def reach(scenario, region: str, within: int, minimal: bool = False, **kw) -> pd.DataFrame:
+    """The accessibility query; one row per horizon tried, ``attrs['reachable']``."""
+    res = api.reach(_scenario(scenario), region, within, minimal, **kw)
+    df = pd.DataFrame(res["rows"])
+    df.attrs.update(reachable=res["reachable"], within=res["within"])
+    return df
+
+
+def read_table(path) -> pd.DataFrame:
+    """A saved results table (plans and traces parsed back from JSON)."""
+    from .bench.table import read
+    return read(path)
