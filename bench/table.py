@@ -79,9 +79,21 @@ class CsvAppender:
             os.fsync(fh.fileno())
 
 
+#: SCIP reports an unbounded dual bound as +-1e20 (its infinity); tables written before that
+#: was mapped to "none" may hold it, and a gap computed from it
+INFINITE_BOUND = 1e19
+BOUND_GAPS = {"root_bound": "root_gap", "relaxation_bound": "relaxation_gap", "dual_bound": None}
+
+
 def read(path: str | Path) -> pd.DataFrame:
     """Read a results table; JSON columns are parsed back into lists/dicts."""
     df = pd.read_csv(path, keep_default_na=True)
+    for bound, gap in BOUND_GAPS.items():
+        if bound in df.columns:
+            inf = pd.to_numeric(df[bound], errors="coerce").abs() >= INFINITE_BOUND
+            df.loc[inf, bound] = float("nan")
+            if gap and gap in df.columns:
+                df.loc[inf, gap] = float("nan")
     for col in JSON_COLUMNS:
         if col in df.columns:
             df[col] = df[col].map(lambda s: json.loads(s) if isinstance(s, str) and s else None)

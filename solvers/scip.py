@@ -123,11 +123,11 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
         res.objective = s.getObjVal()
     if status in ("optimal", "time_limit"):
         db = s.getDualbound()
-        res.dual_bound = db if math.isfinite(db) else None
+        res.dual_bound = None if s.isInfinity(abs(db)) else db
         res.gap = relative_gap(res.objective, res.dual_bound)
         try:
             rb = s.getDualboundRoot()
-            res.root_bound = rb if math.isfinite(rb) else None
+            res.root_bound = None if s.isInfinity(abs(rb)) else rb  # SCIP's infinity is 1e20
         except Exception:  # pragma: no cover - older pyscipopt
             res.root_bound = None
     if status == "time_limit" and res.values is None:
