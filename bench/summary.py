@@ -48,7 +48,7 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
     lines = ["| case | encoding | formulation | solver | status | objective | gap | solve s (median) | ratio | nodes | floor s | MIP/floor | binaries (+enc) | rows | relax gap | root gap |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for case, d in conf.groupby("case", sort=False):
-        ref = None
+        ref, ref_limited = None, False
         if reference:
             m = d
             for k, v in reference.items():
@@ -56,11 +56,17 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
             m = m[m["solver"] == "scip"] if "solver" not in reference else m
             if len(m):
                 ref = m.iloc[0]["solve_seconds"]
+                ref_limited = "time_limit" in m.iloc[0]["status"]
         for _, r in d.iterrows():
             if r["status"] == "licence_limit":
                 lines.append(f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | over licence limit | - | - | - | - | - | - | - | - | - | - | - |")
                 continue
-            ratio = "-" if ref is None or not r["solve_seconds"] else f"{ref / r['solve_seconds']:.2f}x"
+            limited = "time_limit" in r["status"]
+            if ref is None or not r["solve_seconds"] or (limited and ref_limited):
+                ratio = "-"
+            else:  # a time-limited time is a lower bound on the real one
+                bound = ">=" if ref_limited else ("<=" if limited else "")
+                ratio = f"{bound}{ref / r['solve_seconds']:.2f}x"
             floor = r["floor_seconds"]
             mf = "-" if floor is None or math.isnan(floor) or floor <= 0 else f"{r['solve_seconds'] / floor:.0f}"
             lines.append(
@@ -72,5 +78,7 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
         lines.append("")
         lines.append("ratio = median solve time of the reference configuration ("
                      + ", ".join(f"{k} {v}" for k, v in reference.items())
-                     + ", SCIP) over this configuration's, same case, same run: above 1 is faster.")
+                     + ", SCIP) over this configuration's, same case, same run: above 1 is faster; "
+                     + "'>=' where the reference stopped at its time limit (its real time is longer), "
+                     + "'-' where both did.")
     return "\n".join(lines) + "\n"
