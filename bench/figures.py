@@ -23,7 +23,24 @@ plt.rcParams.update({"font.size": 7, "axes.labelsize": 7, "legend.fontsize": 6,
 
 
 def _encodings(df):
-    return [e for e in ORDER if e in set(df["encoding"])] + sorted(set(df["encoding"]) - set(ORDER))
+    """The series of the figures: configurations in a stable order (encodings first)."""
+    seen = list(dict.fromkeys(df["config"]))
+    return sorted(seen, key=lambda c: (ORDER.index(c.split(" ")[0]) if c.split(" ")[0] in ORDER else 99, seen.index(c)))
+
+
+def with_configs(df):
+    """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
+    formulation and the solver where the table has several of them."""
+    df = df[df["status"] != "licence_limit"].copy()
+    parts = [df["encoding"].astype(str)]
+    for col in ("formulation", "solver"):
+        if col in df.columns and df[col].nunique() > 1:
+            parts.append(df[col].astype(str))
+    label = parts[0]
+    for p in parts[1:]:
+        label = label + " " + p
+    df["config"] = label
+    return df
 
 
 def _save(fig, out: Path, name: str) -> list[Path]:
@@ -40,9 +57,9 @@ def _save(fig, out: Path, name: str) -> list[Path]:
 def time_vs_horizon(df, out):
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
     for e in _encodings(df):
-        d = df[df["encoding"] == e].groupby("horizon")["solve_seconds"].median()
-        ax.plot(d.index, d.values, marker=MARKERS.get(e, "."), ms=3, lw=0.8, label=e)
-        lim = df[(df["encoding"] == e) & (df["status"] == "time_limit")]
+        d = df[df["config"] == e].groupby("horizon")["solve_seconds"].median()
+        ax.plot(d.index, d.values, marker=MARKERS.get(e.split(" ")[0], "."), ms=3, lw=0.8, label=e)
+        lim = df[(df["config"] == e) & (df["status"] == "time_limit")]
         if len(lim):
             ax.plot(lim["horizon"], lim["solve_seconds"], "x", color="gray", ms=4)
     ax.set_yscale("log")
@@ -56,8 +73,8 @@ def time_vs_horizon(df, out):
 def binaries_vs_horizon(df, out):
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
     for e in _encodings(df):
-        d = df[df["encoding"] == e].groupby("horizon")[["binaries", "encoding_binaries"]].median()
-        ax.plot(d.index, d["binaries"], marker=MARKERS.get(e, "."), ms=3, lw=0.8, label=f"{e} (total)")
+        d = df[df["config"] == e].groupby("horizon")[["binaries", "encoding_binaries"]].median()
+        ax.plot(d.index, d["binaries"], marker=MARKERS.get(e.split(" ")[0], "."), ms=3, lw=0.8, label=f"{e} (total)")
     ax.set_xlabel("horizon N (footsteps)")
     ax.set_ylabel("binary variables")
     ax.legend()
@@ -68,7 +85,7 @@ def binaries_vs_horizon(df, out):
 def cactus(df, out):
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
     for e in _encodings(df):
-        t = np.sort(df[(df["encoding"] == e) & df["status"].isin(PROVEN)]["solve_seconds"].to_numpy())
+        t = np.sort(df[(df["config"] == e) & df["status"].isin(PROVEN)]["solve_seconds"].to_numpy())
         if len(t):
             ax.step(t, np.arange(1, len(t) + 1), where="post", lw=0.9, label=e)
     ax.set_xscale("log")
@@ -84,7 +101,7 @@ def time_breakdown(df, out):
     encs = _encodings(df)
     fig, axes = plt.subplots(1, len(cases), figsize=(WIDTH * max(1, len(cases)) / 1.6, 2.4), squeeze=False)
     for ax, case in zip(axes[0], cases):
-        d = df[df["case"] == case].groupby("encoding")[["translate_seconds", "build_seconds", "solve_seconds"]].median()
+        d = df[df["case"] == case].groupby("config")[["translate_seconds", "build_seconds", "solve_seconds"]].median()
         d = d.reindex([e for e in encs if e in d.index]).fillna(0.0)
         bottom = np.zeros(len(d))
         for col, lab in (("translate_seconds", "translation"), ("build_seconds", "build"), ("solve_seconds", "solve")):
@@ -105,7 +122,7 @@ def relaxation_gaps(df, out):
     fig, ax = plt.subplots(figsize=(WIDTH * max(1.0, len(cases) / 2), 2.4))
     width = 0.8 / (2 * len(encs))
     for j, e in enumerate(encs):
-        d = df[df["encoding"] == e].groupby("case")[["relaxation_gap", "root_gap"]].median().reindex(cases)
+        d = df[df["config"] == e].groupby("case")[["relaxation_gap", "root_gap"]].median().reindex(cases)
         x = np.arange(len(cases)) + (2 * j) * width - 0.4 + width / 2
         ax.bar(x, d["relaxation_gap"], width, label=f"{e}: relaxation", color=f"C{j}")
         ax.bar(x + width, d["root_gap"], width, label=f"{e}: root", color=f"C{j}", alpha=0.45)
@@ -116,9 +133,9 @@ def relaxation_gaps(df, out):
     paths = _save(fig, out, "relaxation-gaps")
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
     for e in encs:
-        d = df[(df["encoding"] == e) & (df["status"] == "optimal")]
-        ax.plot(d["relaxation_gap"], d["solve_seconds"], MARKERS.get(e, "."), ms=4, label=e, alpha=0.8)
-        ax.plot(d["root_gap"], d["solve_seconds"], MARKERS.get(e, "."), ms=4, mfc="none", alpha=0.6,
+        d = df[(df["config"] == e) & (df["status"] == "optimal")]
+        ax.plot(d["relaxation_gap"], d["solve_seconds"], MARKERS.get(e.split(" ")[0], "."), ms=4, label=e, alpha=0.8)
+        ax.plot(d["root_gap"], d["solve_seconds"], MARKERS.get(e.split(" ")[0], "."), ms=4, mfc="none", alpha=0.6,
                 color=ax.lines[-1].get_color())
     ax.set_yscale("log")
     ax.set_xlabel("gap to optimum (filled: relaxation, hollow: root)")
@@ -156,7 +173,8 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
     """Every figure of a saved table into ``out``, and summary.md; returns the files written."""
     from .summary import markdown
 
-    df = read(table)
+    raw = read(table)
+    df = with_configs(raw)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -164,5 +182,5 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
         paths += fig(df, out)
     md = out / "summary.md"
     md.write_text(f"Summary of `{table}` (medians over repeats)\n\n"
-                  + markdown(df, reference or default_reference(df)))
+                  + markdown(raw, reference or default_reference(raw)))
     return paths + [md]
