@@ -105,7 +105,9 @@ def test_bench_cli_and_figures_from_saved_table(tmp_path, capsys):
     for stem in ("time-vs-horizon", "binaries-vs-horizon", "cactus", "time-breakdown",
                  "relaxation-gaps", "time-vs-relaxation-gap", "plan-until"):
         assert f"{stem}.png" in names and f"{stem}.pdf" in names, stem
-    assert all((figdir / n).stat().st_size > 5000 for n in names)
+    assert all((figdir / n).stat().st_size > 5000 for n in names if not n.endswith(".md"))
+    summary = (figdir / "summary.md").read_text()
+    assert "| quad-N5 | direct-tight |" in summary and "ratio" in summary
 
 
 def test_cross_agrees_on_random_formulas(quad):
