@@ -220,6 +220,7 @@ def _encoding_list(text: str):
 
 
 def cmd_cross(args) -> int:
+    from .. import api
     from .cross import cross
     from ..solvers import parse_solver
     sc = _load(args)

@@ -180,3 +180,14 @@ def test_python_api_returns_dataframes(quad, tmp_path):
     assert len(cr) == 4 and cr.attrs["counts"]["disagree"] == 0
     table = fl.run_suite(str(_suite(tmp_path)), str(tmp_path / "api.csv"))
     assert len(table) == 6 and set(table["encoding"]) == {"direct-tight", "product-relaxed"}
+
+
+def test_cross_cli_writes_the_table_and_counts(tmp_path, capsys):
+    out = tmp_path / "cross.csv"
+    code = main(["cross", str(DATA / "quad.toml"), "--random", "3", "--seed", "5", "--horizon", "5",
+                 "--size", "4:8", "--encodings", "direct,product-relaxed", "--out", str(out), "--quiet"])
+    text = capsys.readouterr().out
+    assert code == 0 and "0 disagreements" in text
+    df = read(out)
+    assert len(df) == 6 and {"formula", "encoding", "seed", "agree"} <= set(df.columns)
+    assert (df["seed"] == 5).all() and df["agree"].all()
