@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import spot
 
-from footstep_ltl import api, formula as fl, load
+from footstep_ltl import api, load
 from footstep_ltl.bench import cross as cross_mod
 from footstep_ltl.bench.cli import main
 from footstep_ltl.scenario import from_dict, scenario_dir

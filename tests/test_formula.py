@@ -1,6 +1,5 @@
 """The formula layer: Spot parsing and the LTLf evaluator, against Spot's own automata."""
 import itertools
-import random
 
 import pytest
 import spot

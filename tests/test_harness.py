@@ -8,7 +8,6 @@ from footstep_ltl import api
 from footstep_ltl.bench import cross as cross_mod
 from footstep_ltl.bench import harness
 from footstep_ltl.bench.cli import main
-from footstep_ltl.bench.figures import draw_all
 from footstep_ltl.bench.table import read
 from footstep_ltl.encodings.base import Encoding
 
