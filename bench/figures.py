@@ -119,7 +119,7 @@ def relaxation_gaps(df, out):
         return []
     cases = list(dict.fromkeys(df["case"]))
     encs = _encodings(df)
-    fig, ax = plt.subplots(figsize=(WIDTH * max(1.0, len(cases) / 2), 2.4))
+    fig, ax = plt.subplots(figsize=(WIDTH * max(1.0, len(cases) / 2), 3.0))
     width = 0.8 / (2 * len(encs))
     for j, e in enumerate(encs):
         d = df[df["config"] == e].groupby("case")[["relaxation_gap", "root_gap"]].median().reindex(cases)
@@ -128,7 +128,7 @@ def relaxation_gaps(df, out):
         ax.bar(x + width, d["root_gap"], width, label=f"{e}: root", color=f"C{j}", alpha=0.45)
     ax.set_xticks(range(len(cases)), cases)
     ax.set_ylabel("gap to optimum (relative)")
-    ax.legend(ncol=2)
+    ax.legend(ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=5, frameon=False)
     ax.grid(alpha=0.3, axis="y")
     paths = _save(fig, out, "relaxation-gaps")
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
