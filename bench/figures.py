@@ -54,32 +54,48 @@ def _save(fig, out: Path, name: str) -> list[Path]:
     return paths
 
 
-def time_vs_horizon(df, out):
-    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
-    for e in _encodings(df):
-        d = df[df["config"] == e].groupby("horizon")["solve_seconds"].median()
-        ax.plot(d.index, d.values, marker=MARKERS.get(e.split(" ")[0], "."), ms=3, lw=0.8, label=e)
-        lim = df[(df["config"] == e) & (df["status"] == "time_limit")]
-        if len(lim):
-            ax.plot(lim["horizon"], lim["solve_seconds"], "x", color="gray", ms=4)
-    ax.set_yscale("log")
-    ax.set_xlabel("horizon N (footsteps)")
-    ax.set_ylabel("solve time (s, CPU)")
+def _finish(fig, ax, out, name, xlabel, ylabel, logx=False, logy=False):
+    if logx:
+        ax.set_xscale("log")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     ax.legend()
     ax.grid(alpha=0.3, which="both")
-    return _save(fig, out, "time-vs-horizon")
+    return _save(fig, out, name)
+
+
+def _series(df):
+    """(family, rows) for the cases that form a horizon series: case names up to '-N<h>'
+    with at least two horizons; otherwise every case as one family."""
+    fam = df["case"].astype(str).str.replace(r"-N\d+$", "", regex=True)
+    groups = [(f, d) for f, d in df.groupby(fam, sort=False) if d["horizon"].nunique() >= 2]
+    return groups or [("all", df)]
+
+
+def _versus_horizon(df, out, column, name, ylabel, logy):
+    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+    series = _series(df)
+    for j, (fam, d0) in enumerate(series):
+        for e in _encodings(d0):
+            d = d0[d0["config"] == e].groupby("horizon")[column].median()
+            label = e if len(series) == 1 else f"{e} ({fam})"
+            ax.plot(d.index, d.values, marker=MARKERS.get(e.split(" ")[0], "."), ms=3, lw=0.8,
+                    ls=("-", "--", ":", "-.")[j % 4], label=label)
+            if column == "solve_seconds":
+                lim = d0[(d0["config"] == e) & (d0["status"] == "time_limit")]
+                if len(lim):
+                    ax.plot(lim["horizon"], lim["solve_seconds"], "x", color="gray", ms=4)
+    return _finish(fig, ax, out, name, "horizon N (footsteps)", ylabel, logy=logy)
+
+
+def time_vs_horizon(df, out):
+    return _versus_horizon(df, out, "solve_seconds", "time-vs-horizon", "solve time (s, CPU; x: time limit)", True)
 
 
 def binaries_vs_horizon(df, out):
-    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
-    for e in _encodings(df):
-        d = df[df["config"] == e].groupby("horizon")[["binaries", "encoding_binaries"]].median()
-        ax.plot(d.index, d["binaries"], marker=MARKERS.get(e.split(" ")[0], "."), ms=3, lw=0.8, label=f"{e} (total)")
-    ax.set_xlabel("horizon N (footsteps)")
-    ax.set_ylabel("binary variables")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    return _save(fig, out, "binaries-vs-horizon")
+    return _versus_horizon(df, out, "binaries", "binaries-vs-horizon", "binary variables (total)", False)
 
 
 def cactus(df, out):
@@ -88,12 +104,7 @@ def cactus(df, out):
         t = np.sort(df[(df["config"] == e) & df["status"].isin(PROVEN)]["solve_seconds"].to_numpy())
         if len(t):
             ax.step(t, np.arange(1, len(t) + 1), where="post", lw=0.9, label=e)
-    ax.set_xscale("log")
-    ax.set_xlabel("time limit (s, CPU)")
-    ax.set_ylabel("instances solved")
-    ax.legend()
-    ax.grid(alpha=0.3, which="both")
-    return _save(fig, out, "cactus")
+    return _finish(fig, ax, out, "cactus", "time limit (s, CPU)", "instances solved", logx=True)
 
 
 def time_breakdown(df, out):
