@@ -190,3 +190,12 @@ def test_cross_cli_writes_the_table_and_counts(tmp_path, capsys):
     df = read(out)
     assert len(df) == 6 and {"formula", "encoding", "seed", "agree"} <= set(df.columns)
     assert (df["seed"] == 5).all() and df["agree"].all()
+
+
+def test_cross_kind_suite_runs_through_bench(tmp_path, capsys):
+    p = tmp_path / "rs.toml"
+    p.write_text(f'name = "rs"\n[cross]\nscenario = "{DATA / "quad.toml"}"\nhorizon = 5\nrandom = 2\n'
+                 'seed = 3\nsize = [4, 8]\nencodings = ["direct", "direct-tight"]\n')
+    out = tmp_path / "rs.csv"
+    assert main(["bench", str(p), "--out", str(out), "--quiet"]) == 0
+    assert "'disagree': 0" in capsys.readouterr().out and len(read(out)) == 4
