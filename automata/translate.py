@@ -154,7 +154,7 @@ def _translate_now(text: str, letters: tuple[Letter, ...], semantics: str = "ltl
     tab = _tabulate(fin, letters)
     multi = [k for k, v in tab.items() if len(set(v)) > 1]
     if multi:  # Spot was asked for a deterministic automaton; never pick a successor silently
-        raise RuntimeError(f"Spot's automaton for {text!r} is not deterministic on {multi[0]}")
+        raise RuntimeError(f"Spot's automaton for {short(text)} is not deterministic on {multi[0]}")
     table = {k: v[0] for k, v in tab.items()}
     accepting = {s for s in range(n) if fin.state_is_accepting(s)}
     init = fin.get_init_state_number()
@@ -216,6 +216,11 @@ def _trim(letters, init, n, accepting, table, secs, spot_states, text) -> DFA:
                delta, secs, spot_states, False, text)
 
 
+def short(text: str, n: int = 80) -> str:
+    """A formula for a message: Spot's expansions of bounded operators can be huge."""
+    return repr(text) if len(text) <= n else repr(text[:n]) + f" (+{len(text) - n} characters)"
+
+
 def _child(conn, fn, args):
     try:
         conn.send(("ok", fn(*args)))
@@ -260,7 +265,7 @@ def translate(formula, letters, time_limit: float | None = DEFAULT_TIME_LIMIT, s
         return _CACHE[key]
     t0 = time.perf_counter()
     dfa = with_time_limit(_translate_now, (text, letters, semantics), time_limit,
-                          f"translating {text!r}")
+                          f"translating {short(text)}")
     dfa.info["wall_seconds"] = time.perf_counter() - t0
     _CACHE[key] = dfa
     return dfa
