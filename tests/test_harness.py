@@ -199,3 +199,12 @@ def test_cross_kind_suite_runs_through_bench(tmp_path, capsys):
     out = tmp_path / "rs.csv"
     assert main(["bench", str(p), "--out", str(out), "--quiet"]) == 0
     assert "'disagree': 0" in capsys.readouterr().out and len(read(out)) == 4
+
+
+def test_jobs_run_in_processes_and_are_recorded(tmp_path):
+    suite = harness.load_suite(str(_suite(tmp_path)))
+    out = tmp_path / "j.csv"
+    rows = harness.run_runs(suite.runs[:2], out, jobs=2, quiet=True)
+    df = read(out)
+    assert len(rows) == len(df) == 2 and (df["jobs"] == 2).all()
+    assert set(df["status"]) <= {"optimal", "infeasible"} and df["trace_ok"].all()
