@@ -21,6 +21,13 @@ Two formulations of the same feasible set:
   s, c in [-1, 1] as bounds; each big-M the largest violation its row can have over those
   bounds (rows that can never bind dropped, segments outside the theta range fixed to 0),
   the fixed footsteps as bounds, one epigraph variable per squared cost term.
+* ``tight+LEVER+...``: exact additions to ``tight`` (see LEVERS); the default,
+  DEFAULT_FORMULATION, has them all.
+
+Extensions (paper, later sections): with ``contact_ordering`` the foot of each step k >= 2 is
+a binary pair LL[k] + RL[k] = 1 and each foot's circles hold only when it steps (big-M on the
+quadratic row); a region with its own circles (stride adjustment) adds them, relaxed by big-M,
+to every footstep assigned to it.
 """
 from __future__ import annotations
 
