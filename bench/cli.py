@@ -179,7 +179,7 @@ def cmd_compare(args) -> int:
     if not encs:
         raise InputError("--encodings: give at least one encoding")
     for e in encs:
-        api.check_encoding(e)
+        api.check_encoding(e, "--encodings")
     solver = parse_solver(args.solver)
     api.check_semantics(args.semantics)
     out = api.compare(sc, encs, args.formulation, solver, args.time_limit, semantics=args.semantics)
@@ -215,7 +215,7 @@ def _encoding_list(text: str):
     if not encs:
         raise InputError("--encodings: give at least one encoding")
     for e in encs:
-        api.check_encoding(e)
+        api.check_encoding(e, "--encodings")
     return encs
 
 

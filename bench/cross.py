@@ -7,6 +7,8 @@ difference of status or objective, or a plan whose trace fails the checkers, is 
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import spot
 
 from .. import api
@@ -36,6 +38,8 @@ def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, fo
     if formulas is None:  # with contact ordering the feet are propositions too
         props = scenario.propositions if scenario.contact_ordering else scenario.region_names
         formulas = random_formulas(props, k, seed, size)
+    if out and Path(out).exists() and str(out) != "/dev/null":
+        Path(out).unlink()  # a cross-check run is one table: start it afresh (rows still land one by one)
     table = CsvAppender(out) if out else None
     rows, disagreements = [], []
     counts = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}

@@ -40,9 +40,9 @@ class Instance:
         return self.fm.model
 
 
-def check_encoding(name: str) -> str:
+def check_encoding(name: str, flag: str = "--encoding") -> str:
     if name not in ENCODINGS:
-        raise InputError(f"--encoding: unknown encoding {name!r} (choose from {', '.join(ENCODINGS)})")
+        raise InputError(f"{flag}: unknown encoding {name!r} (choose from {', '.join(ENCODINGS)})")
     return name
 
 
