@@ -27,21 +27,16 @@ def to_cvxpy(model, relax: bool = False):
     n = model.n_vars
     ints = [i for i, t in enumerate(model.vtype) if t == "B"] if not relax else []
     conts = sorted(set(range(n)) - set(ints))
-    # x = P_c x_c + P_b x_b: one continuous and one boolean cvxpy variable, in model order
+    # x = P_c x_c + P_b x_b: one continuous and one integer cvxpy variable, in model order, with
+    # the variable bounds as bounds (solvers that take bounds get no extra rows for them)
+    lb, ub = np.array(model.lb), np.array(model.ub)
     parts = []
-    for idx, kw in ((conts, {}), (ints, {"boolean": True})):
+    for idx, kw in ((conts, {}), (ints, {"integer": True})):
         if idx:
             P = sp.csr_matrix((np.ones(len(idx)), (idx, range(len(idx)))), shape=(n, len(idx)))
-            parts.append(P @ cp.Variable(len(idx), **kw))
+            parts.append(P @ cp.Variable(len(idx), bounds=[lb[idx], ub[idx]], **kw))
     x = parts[0] if len(parts) == 1 else parts[0] + parts[1]
     cons = []
-    lb, ub = np.array(model.lb), np.array(model.ub)
-    fin = np.isfinite(lb)
-    if fin.any():
-        cons.append(x[np.where(fin)[0]] >= lb[fin])
-    fin = np.isfinite(ub)
-    if fin.any():
-        cons.append(x[np.where(fin)[0]] <= ub[fin])
     if model.rows:
         A, c = _matrix([r.expr for r in model.rows], n)
         lo = np.array([r.lo for r in model.rows]) - c

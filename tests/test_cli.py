@@ -130,3 +130,13 @@ def test_shipped_scenarios_load():
         load(n)
     assert load("paper-timed").formula == "G[6:14] R2"
     assert load("paper-liveness").horizon == 18 and load("paper-until").horizon == 13
+
+
+def test_cvxpy_backend_agrees_with_scip(capsys):
+    from footstep_ltl import api, load
+    sc = load(DATA / "quad.toml").with_(formula="R1 U R2", horizon=5)
+    a = api.solve(sc, "direct-tight", solver="scip", relaxation=False)
+    b = api.solve(sc, "direct-tight", solver="cvxpy:SCIP")
+    assert a["status"] == b["status"] == "optimal" and b["trace_ok"] and b["plan_ok"]
+    assert abs(a["objective"] - b["objective"]) <= 1e-5 * max(1, a["objective"])
+    assert b["relaxation_bound"] <= b["objective"] + 1e-6
