@@ -85,7 +85,9 @@ def _over_free_licence(prob, name: str) -> str:
 CPLEX_PARAMS = {"mip.tolerances.mipgap": 1e-6, "simplex.tolerances.feasibility": 1e-8,
                 "barrier.qcpconvergetol": 1e-9,
                 # the direct encoding's small m / big M is 1e-6: integrality must be finer
-                "mip.tolerances.integrality": 1e-9}
+                "mip.tolerances.integrality": 1e-9,
+                # one thread, like SCIP, so times compare
+                "threads": 1}
 
 
 def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: bool = False) -> SolveResult:
@@ -100,7 +102,7 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
         if time_limit is not None:
             kwargs["cplex_params"]["timelimit"] = float(time_limit)
     if name == "GUROBI":
-        kwargs.update(MIPGap=1e-6, FeasibilityTol=1e-8, IntFeasTol=1e-9)
+        kwargs.update(MIPGap=1e-6, FeasibilityTol=1e-8, IntFeasTol=1e-9, Threads=1)
     if time_limit is not None:
         if name == "SCIP":
             kwargs["scip_params"] = {"limits/time": float(time_limit)}
