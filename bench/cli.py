@@ -99,7 +99,7 @@ def _fmt(v, spec=".6g"):
 def _exit_for(rows) -> int:
     if any(r["status"] == "error" for r in rows):
         return EXIT_ERROR
-    if any(r["status"] == "time_limit" for r in rows):
+    if any(r["status"] in ("time_limit", "licence_limit") for r in rows):
         return EXIT_UNPROVEN
     return EXIT_PROVEN
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 
-#: statuses a backend may report
-STATUSES = ("optimal", "infeasible", "time_limit", "error")
+#: statuses a backend may report; licence_limit: a free licence refused the instance's size
+STATUSES = ("optimal", "infeasible", "time_limit", "licence_limit", "error")
 
 
 @dataclass
