@@ -61,7 +61,8 @@ def to_cvxpy(model, relax: bool = False):
 
 #: size limits of the free licences (measurements.md): (variables, rows); Gurobi's pip
 #: licence allows 200 variables once the model has a quadratic (here conic) part
-FREE_LIMITS = {"CPLEX": (1000, 1000), "GUROBI": (200, None)}
+#: licence; it also refused a 150-variable instance with about 250 rows here, so rows count too
+FREE_LIMITS = {"CPLEX": (1000, 1000), "GUROBI": (200, 200)}
 
 
 def _over_free_licence(prob, name: str) -> str:
@@ -77,7 +78,7 @@ def _over_free_licence(prob, name: str) -> str:
     vmax, rmax = FREE_LIMITS[name]
     if nvars > vmax or (rmax is not None and nrows > rmax):
         return (f"{nvars} variables and {nrows} rows after cvxpy's reformulation exceed the free "
-                f"{name} licence ({vmax} variables" + (f", {rmax} rows)" if rmax else ")"))
+                f"{name} licence ({vmax} variables, {rmax} rows)")
     return ""
 
 
