@@ -7,7 +7,7 @@ every figure of ``compare`` plus where and how it was measured.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 import math
 from pathlib import Path
@@ -36,6 +36,7 @@ class Suite:
     runs: list[dict]
     kind: str = "bench"          # or "cross": the random suite gives cross-check settings
     cross: dict | None = None
+    skipped_solvers: list = field(default_factory=list)  # optional anchors not installed
 
 
 _SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
@@ -99,9 +100,7 @@ def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = 
                                          "scenario_data": sc.to_dict()})
     if not runs:
         raise InputError(f"{where}: the suite has no cases")
-    suite = Suite(name, data.get("description", ""), runs)
-    suite.skipped_solvers = skipped
-    return suite
+    return Suite(name, data.get("description", ""), runs, skipped_solvers=skipped)
 
 
 def _expand_case(case: dict, where: str, i: int):

@@ -93,13 +93,6 @@ def pwl_range(segments, lo: float, hi: float) -> tuple[float, float]:
     return min(vals), max(vals)
 
 
-def max_rotation_scale(lo: float = -math.pi, hi: float = math.pi) -> float:
-    """max sqrt(s^2 + c^2) of the piecewise sin/cos over [lo, hi]: how much Rot(c, s) can
-    lengthen a vector. s^2 + c^2 is convex on each merged segment, so the max is at a breakpoint."""
-    pts = [lo, hi] + [b for segs in (SIN_SEGMENTS, COS_SEGMENTS) for seg in segs for b in seg[:2] if lo < b < hi]
-    return max(math.hypot(pwl(SIN_SEGMENTS, t), pwl(COS_SEGMENTS, t)) for t in pts)
-
-
 def _lens_max_norm(c1, r1, c2, r2) -> float:
     """max ||d|| over the intersection of two discs (-inf when they do not meet). The max of a
     convex function is on the boundary: at a disc's farthest point from the origin lying in the
@@ -458,13 +451,3 @@ def _multiple_choice(fm, k, segs, S, val, nm) -> None:
         parts.append((t, g, h, z))
     m.eq(fm.theta[k], sum_exprs(t for t, _, _, _ in parts), f"{nm}_mc_theta[{k}]")
     m.eq(val, sum_exprs(g * t + h * z for t, g, h, z in parts), f"{nm}_mc_val[{k}]")
-
-
-def objective_of(scenario, poses) -> float:
-    """The paper's cost recomputed from footstep poses [(x, y, theta), ...]."""
-    sc = scenario
-    last = poses[-1]
-    val = sum(w * (p - g) ** 2 for w, p, g in zip(sc.goal_weight, last, sc.goal))
-    for k in range(1, len(poses)):
-        val += sum(w * (a - b) ** 2 for w, a, b in zip(sc.step_weight, poses[k], poses[k - 1]))
-    return val

@@ -30,12 +30,4 @@ def solve(model, solver: str = "scip", time_limit: float | None = None, relax: b
     raise InputError(f"--solver: unknown solver {solver!r}")
 
 
-def solver_version(solver: str) -> str:
-    if solver == "scip":
-        from . import scip
-        return scip.version()
-    import cvxpy as cp
-    return f"cvxpy {cp.__version__}"
-
-
-__all__ = ["SolveResult", "relative_gap", "parse_solver", "solve", "solver_version"]
+__all__ = ["SolveResult", "relative_gap", "parse_solver", "solve"]
