@@ -19,7 +19,7 @@ automaton-side pruning that removes no accepting run).
 from __future__ import annotations
 
 from .. import formula as fl
-from ..encodings.base import Encoding
+from ..encodings.base import ENCODINGS, Encoding
 from ..encodings.model import Expr, sum_exprs
 from .translate import DEFAULT_TIME_LIMIT, translate
 
@@ -43,6 +43,7 @@ def unrolled_states(aut, N: int) -> list[set[int]]:
     return [f & b for f, b in zip(fwd, bwd)]
 
 
+@ENCODINGS.register
 class ProductEncoding(Encoding):
     """``product``: the automaton's run as binary flow variables coupled to H."""
 
@@ -84,17 +85,3 @@ class ProductEncoding(Encoding):
         return {"automaton_states": aut.n_states, "automaton_transitions": aut.n_transitions,
                 "translate_seconds": aut.translate_seconds, "spot_states": aut.spot_states,
                 "deterministic": aut.deterministic}
-
-
-class ProductRelaxedEncoding(ProductEncoding):
-    """``product-relaxed``: the same rows with z and w continuous in [0, 1].
-
-    Exact: with H integral and one-hot, the coupling row leaves flow only on the one letter
-    R* with H[R*, k] = 1, and a deterministic automaton sends all of z[k-1, q] along the single
-    transition delta(q, R*); from z[-1] = e_{q0} the flow is integral at every position. (A
-    nondeterministic automaton, which Spot may return for some formulas under stutter
-    semantics, keeps binary variables: there a fractional flow could split over runs.)
-    """
-
-    name = "product-relaxed"
-    binary = False

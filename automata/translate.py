@@ -1,8 +1,11 @@
 """Formula -> automaton over the planner's real alphabet, tabulated.
 
-LTLf (default): a minimal DFA. Spot 2.13 (``spottl``): ``from_ltlf`` with a private alive
-proposition, ``translate(..., 'buchi', 'deterministic', 'sbacc')``, ``to_finite`` (the
-sequence verified in spot-notes.md). The formula is conjoined with G(the letter is valid)
+LTLf (default): a minimal DFA. Spot 2.13 (``spottl``) has no direct LTLf-to-DFA call in
+Python; this takes the route Spot documents for LTLf on its command line (``ltlfilt
+--from-ltlf``, then ``autfilt --to-finite``): ``from_ltlf`` with a private alive
+proposition (a user proposition named ``alive`` would be removed), ``translate(..., 'buchi',
+'deterministic', 'sbacc')``, ``to_finite`` (the tests check minimality and agreement with
+the evaluator of ``formula.holds``). The formula is conjoined with G(the letter is valid)
 before translating, then each state's successor is tabulated for every valid letter (one
 region proposition true, and one foot when the formula mentions feet; the others false) and
 states that are unreachable or cannot reach acceptance are dropped.
@@ -12,15 +15,15 @@ finds one) for the formula itself; a run that has read the plan ends well in sta
 last letter a iff a^omega is accepted from q (an accepting state on an a-cycle reachable from q
 by a-transitions), precomputed per (state, letter).
 
-Translation runs in a forked process with a time limit: some formulas take seconds in Spot.
+Translation runs in a forked process with a time limit: some formulas take seconds in Spot
+(one random formula took 7.4 s here, for a 2-state DFA).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import multiprocessing as mp
 import time
 
-from ..errors import TranslationTimeout
+from ..timelimit import with_time_limit
 
 ALIVE = "__alive"
 DEFAULT_TIME_LIMIT = 60.0
@@ -219,36 +222,6 @@ def _trim(letters, init, n, accepting, table, secs, spot_states, text) -> DFA:
 def short(text: str, n: int = 80) -> str:
     """A formula for a message: Spot's expansions of bounded operators can be huge."""
     return repr(text) if len(text) <= n else repr(text[:n]) + f" (+{len(text) - n} characters)"
-
-
-def _child(conn, fn, args):
-    try:
-        conn.send(("ok", fn(*args)))
-    except Exception as exc:  # pragma: no cover - reported to the parent
-        conn.send(("error", f"{exc.__class__.__name__}: {exc}"))
-    finally:
-        conn.close()
-
-
-def with_time_limit(fn, args, time_limit: float | None, what: str):
-    """fn(*args) in a forked process, killed after ``time_limit`` seconds (TranslationTimeout).
-    Spot holds the GIL in long translations, so threads cannot bound them; processes can."""
-    if time_limit is None:
-        return fn(*args)
-    ctx = mp.get_context("fork")
-    parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(child, fn, args), daemon=True)
-    proc.start()
-    child.close()
-    if not parent.poll(time_limit):
-        proc.kill()
-        proc.join()
-        raise TranslationTimeout(f"Spot did not finish {what} within {time_limit:g} s")
-    tag, payload = parent.recv()
-    proc.join()
-    if tag != "ok":
-        raise RuntimeError(f"{what} failed: {payload}")
-    return payload
 
 
 _CACHE: dict[tuple, object] = {}

@@ -13,7 +13,9 @@ import spot
 
 from .. import api
 from ..encodings.footstep import DEFAULT_FORMULATION
+from ..solvers import DEFAULT_SOLVER, Status
 from .harness import execute, _progress
+from .runs import Run
 from .table import CsvAppender
 
 #: randltl priorities: every LTL operator this project encodes (strong next comes from !X)
@@ -30,11 +32,12 @@ def random_formulas(props, k: int, seed: int, size=(5, 15)) -> list[str]:
     return [str(f) for f in gen]
 
 
-def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, formulation=DEFAULT_FORMULATION,
-          solver="scip", time_limit=None, out=None, quiet=False, formulas=None,
+def cross(scenario, k: int, seed: int, size=(5, 15), encodings=None, formulation=DEFAULT_FORMULATION,
+          solver=DEFAULT_SOLVER, time_limit=None, out=None, quiet=False, formulas=None,
           semantics="ltlf") -> dict:
-    """Run the cross-check; returns {'rows', 'disagreements', 'counts'}; rows appended to ``out``."""
-    encodings = list(encodings)
+    """Run the cross-check with ``encodings`` (default: every registered one); returns
+    {'rows', 'disagreements', 'counts', 'formulas'}; rows appended to ``out``."""
+    encodings = list(api.ENCODINGS) if encodings is None else list(encodings)
     if formulas is None:  # with contact ordering the feet are propositions too
         props = scenario.propositions if scenario.contact_ordering else scenario.region_names
         formulas = random_formulas(props, k, seed, size)
@@ -48,28 +51,26 @@ def cross(scenario, k: int, seed: int, size=(5, 15), encodings=api.ENCODINGS, fo
         for i, text in enumerate(formulas):
             sc = scenario.with_(formula=text)
             bar.set_description_str(f"formula {i + 1}: {text[:40]}")
-            group = []
-            for e in encodings:
-                run = {"suite": "cross", "case": f"{scenario.name}#{i}", "encoding": e,
-                       "formulation": formulation, "repeat": 0, "solver": solver,
-                       "time_limit": time_limit, "seed": seed, "scenario_data": sc.to_dict(),
-                       "semantics": semantics}
-                group.append(execute(run))
+            group = [execute(Run(suite="cross", case=f"{scenario.name}#{i}", encoding=e,
+                                 formulation=formulation, repeat=0, solver=solver,
+                                 scenario_data=sc.to_dict(), time_limit=time_limit, seed=seed,
+                                 semantics=semantics))
+                     for e in encodings]
             ok, problems = api.agree(group)
             for r in group:
                 r.update(formula=text, agree=ok, problems=problems, formula_index=i)
                 if table:
                     table.append(r)
             rows += group
-            statuses = {r["status"] for r in group}
+            statuses = {api.status_of(r) for r in group}
             if not ok:
                 counts["disagree"] += 1
                 disagreements.append({"formula": text, "problems": problems, "rows": group})
-            elif "time_limit" in statuses:
+            elif Status.TIME_LIMIT in statuses:
                 counts["time_limit"] += 1
-            elif statuses == {"optimal"}:
+            elif statuses == {Status.OPTIMAL}:
                 counts["satisfiable"] += 1
-            elif statuses == {"infeasible"}:
+            elif statuses == {Status.INFEASIBLE}:
                 counts["unsatisfiable"] += 1
             bar.update(1)
     finally:

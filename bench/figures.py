@@ -9,29 +9,41 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..api import ENCODINGS  # noqa: E402
 from ..scenario import from_dict  # noqa: E402
+from ..solvers import Status  # noqa: E402
 from .plot import draw_plan  # noqa: E402
 from .table import read  # noqa: E402
 
 WIDTH = 3.5  # inches: one IEEE column
-ORDER = ["direct", "direct-tight", "product", "product-relaxed"]
-MARKERS = {"direct": "o", "direct-tight": "s", "product": "^", "product-relaxed": "v"}
-PROVEN = ("optimal", "infeasible")
+#: markers of the encodings, in registry order
+MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "*")
 
 plt.rcParams.update({"font.size": 7, "axes.labelsize": 7, "legend.fontsize": 6,
                      "xtick.labelsize": 6, "ytick.labelsize": 6, "axes.titlesize": 7})
 
 
-def _encodings(df):
-    """The series of the figures: configurations in a stable order (encodings first)."""
-    seen = list(dict.fromkeys(df["config"]))
-    return sorted(seen, key=lambda c: (ORDER.index(c.split(" ")[0]) if c.split(" ")[0] in ORDER else 99, seen.index(c)))
+def _marker(encoding: str) -> str:
+    order = list(ENCODINGS)
+    return MARKERS[order.index(encoding) % len(MARKERS)] if encoding in order else "."
+
+
+def _configs(df) -> list[tuple[str, str]]:
+    """The series of the figures: (configuration label, its encoding), in a stable order:
+    encodings in registry order, then as they appear in the table."""
+    enc = df.groupby("config", sort=False)["encoding"].first()
+    order = list(ENCODINGS)
+    seen = list(enc.index)
+
+    def key(c):
+        return order.index(enc[c]) if enc[c] in order else len(order), seen.index(c)
+    return [(c, enc[c]) for c in sorted(seen, key=key)]
 
 
 def with_configs(df):
     """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
     formulation and the solver where the table has several of them."""
-    df = df[df["status"] != "licence_limit"].copy()
+    df = df[df["status"].map(lambda s: Status(s).answered)].copy()
     parts = [df["encoding"].astype(str)]
     for col in ("formulation", "solver"):
         if col in df.columns and df[col].nunique() > 1:
@@ -78,13 +90,13 @@ def _versus_horizon(df, out, column, name, ylabel, logy):
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
     series = _series(df)
     for j, (fam, d0) in enumerate(series):
-        for e in _encodings(d0):
+        for e, enc in _configs(d0):
             d = d0[d0["config"] == e].groupby("horizon")[column].median()
             label = e if len(series) == 1 else f"{e} ({fam})"
-            ax.plot(d.index, d.values, marker=MARKERS.get(e.split(" ")[0], "."), ms=3, lw=0.8,
+            ax.plot(d.index, d.values, marker=_marker(enc), ms=3, lw=0.8,
                     ls=("-", "--", ":", "-.")[j % 4], label=label)
             if column == "solve_seconds":
-                lim = d0[(d0["config"] == e) & (d0["status"] == "time_limit")]
+                lim = d0[(d0["config"] == e) & (d0["status"] == Status.TIME_LIMIT)]
                 if len(lim):
                     ax.plot(lim["horizon"], lim["solve_seconds"], "x", color="gray", ms=4)
     return _finish(fig, ax, out, name, "horizon N (footsteps)", ylabel, logy=logy)
@@ -100,8 +112,9 @@ def binaries_vs_horizon(df, out):
 
 def cactus(df, out):
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
-    for e in _encodings(df):
-        t = np.sort(df[(df["config"] == e) & df["status"].isin(PROVEN)]["solve_seconds"].to_numpy())
+    proven = df["status"].map(lambda s: Status(s).proven)
+    for e, _ in _configs(df):
+        t = np.sort(df[(df["config"] == e) & proven]["solve_seconds"].to_numpy())
         if len(t):
             ax.step(t, np.arange(1, len(t) + 1), where="post", lw=0.9, label=e)
     return _finish(fig, ax, out, "cactus", "time limit (s, CPU)", "instances solved", logx=True)
@@ -109,7 +122,7 @@ def cactus(df, out):
 
 def time_breakdown(df, out):
     cases = list(dict.fromkeys(df["case"]))
-    encs = _encodings(df)
+    encs = [c for c, _ in _configs(df)]
     fig, axes = plt.subplots(1, len(cases), figsize=(WIDTH * max(1, len(cases)) / 1.6, 2.4), squeeze=False)
     for ax, case in zip(axes[0], cases):
         d = df[df["case"] == case].groupby("config")[["translate_seconds", "build_seconds", "solve_seconds"]].median()
@@ -129,7 +142,8 @@ def relaxation_gaps(df, out):
     if "relaxation_gap" not in df.columns:
         return []
     cases = list(dict.fromkeys(df["case"]))
-    encs = _encodings(df)
+    configs = _configs(df)
+    encs = [c for c, _ in configs]
     fig, ax = plt.subplots(figsize=(WIDTH * max(1.0, len(cases) / 2), 3.0))
     width = 0.8 / (2 * len(encs))
     for j, e in enumerate(encs):
@@ -143,10 +157,10 @@ def relaxation_gaps(df, out):
     ax.grid(alpha=0.3, axis="y")
     paths = _save(fig, out, "relaxation-gaps")
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
-    for e in encs:
-        d = df[(df["config"] == e) & (df["status"] == "optimal")]
-        ax.plot(d["relaxation_gap"], d["solve_seconds"], MARKERS.get(e.split(" ")[0], "."), ms=4, label=e, alpha=0.8)
-        ax.plot(d["root_gap"], d["solve_seconds"], MARKERS.get(e.split(" ")[0], "."), ms=4, mfc="none", alpha=0.6,
+    for e, enc in configs:
+        d = df[(df["config"] == e) & (df["status"] == Status.OPTIMAL)]
+        ax.plot(d["relaxation_gap"], d["solve_seconds"], _marker(enc), ms=4, label=e, alpha=0.8)
+        ax.plot(d["root_gap"], d["solve_seconds"], _marker(enc), ms=4, mfc="none", alpha=0.6,
                 color=ax.lines[-1].get_color())
     ax.set_yscale("log")
     ax.set_xlabel("gap to optimum (filled: relaxation, hollow: root)")

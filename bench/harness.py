@@ -8,32 +8,36 @@ every figure of ``compare`` plus where and how it was measured.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib import resources
 import math
 from pathlib import Path
 import sys
 import tomllib
 
 from .. import api
+from .. import solvers
 from ..encodings.footstep import DEFAULT_FORMULATION
 from ..errors import InputError
 from ..scenario import from_dict, load
-from .. import solvers
-from . import generate
+from .generators import GENERATORS
+from .generators.base import as_list
+from .runs import Run
 from .table import CsvAppender, done_keys, machine, now
 
-DEFAULT_ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
+#: the dialect of a suite's ``settings``: SCIP parameter names; they reach every backend that
+#: accepts this dialect, and no other
+SETTINGS_DIALECT = "scip"
 
 
 def suite_dir() -> Path:
-    return Path(str(resources.files("footstep_ltl.bench") / "suites"))
+    """The shipped suite files: ``suites/`` beside this module (package data)."""
+    return Path(__file__).with_name("suites")
 
 
 @dataclass
 class Suite:
     name: str
     description: str
-    runs: list[dict]
+    runs: list[Run]
     kind: str = "bench"          # or "cross": the random suite gives cross-check settings
     cross: dict | None = None
     skipped_solvers: list = field(default_factory=list)  # optional anchors not installed
@@ -42,7 +46,16 @@ class Suite:
 _SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
                "solvers", "settings", "cases", "cross", "floor"}
 _CASE_KEYS = {"name", "scenario", "formula", "horizon", "horizons", "goal", "encodings",
-              "formulations", "generator", "regions", "family", "size", "time_limit", "settings"}
+              "formulations", "generator", "time_limit", "settings"}
+
+
+def _case_keys() -> set[str]:
+    return _CASE_KEYS.union(*(g.keys for g in GENERATORS.values()))
+
+
+def _within(where: str, exc: InputError) -> InputError:
+    """A library error about a suite's value (one with a ``param``), named by the file."""
+    return InputError(f"{where}: {exc}") if exc.param else exc
 
 
 def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = None) -> Suite:
@@ -66,59 +79,65 @@ def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = 
         return Suite(name, data.get("description", ""), [], "cross", data["cross"])
     reps = repeat if repeat is not None else int(data.get("repeat", 1))
     tl = time_limit if time_limit is not None else data.get("time_limit")
-    wanted = data.get("solvers", [data.get("solver", "scip")])
-    chosen, skipped = [], []
-    for sv in wanted:
-        try:
-            chosen.append(solvers.parse_solver(sv))
-        except InputError:
-            if sv == wanted[0]:
-                raise
-            skipped.append(sv)  # an optional anchor solver that is not installed
+    chosen, skipped = _solvers(data, where)
     runs = []
     for i, case in enumerate(data.get("cases", [])):
-        unknown = sorted(set(case) - _CASE_KEYS)
-        if unknown:
-            raise InputError(f"{where}: cases[{i}]: unknown key(s): {', '.join(unknown)}")
-        for sc, cname in _expand_case(case, where, i):
-            encs = case.get("encodings", data.get("encodings", list(DEFAULT_ENCODINGS)))
-            for e in encs:
-                api.check_encoding(e)
-            forms = case.get("formulations", data.get("formulations", [DEFAULT_FORMULATION]))
-            for form in forms:
-                api.check_formulation(form)
-            # repeats outermost, so configurations are measured side by side in every round
-            for rep in range(reps):
-                for form in forms:
-                    for solver in chosen:
-                        for e in encs:
-                            runs.append({"suite": name, "case": cname, "encoding": e, "formulation": form,
-                                         "repeat": rep, "solver": solver,
-                                         "time_limit": case.get("time_limit", tl),
-                                         "settings": {**data.get("settings", {}), **case.get("settings", {})},
-                                         "floor": bool(data.get("floor", False)),
-                                         "scenario_data": sc.to_dict()})
+        try:
+            runs += _case_runs(name, data, case, f"{where}: cases[{i}]", reps, tl, chosen)
+        except InputError as exc:
+            raise _within(f"{where}: cases[{i}]", exc) from None
     if not runs:
         raise InputError(f"{where}: the suite has no cases")
     return Suite(name, data.get("description", ""), runs, skipped_solvers=skipped)
 
 
-def _expand_case(case: dict, where: str, i: int):
+def _solvers(data: dict, where: str) -> tuple[list[str], list[str]]:
+    """The suite's solvers: (installed ones, optional anchors that are not installed)."""
+    wanted = data.get("solvers", [data.get("solver", solvers.DEFAULT_SOLVER)])
+    chosen, skipped = [], []
+    for sv in wanted:
+        try:
+            chosen.append(solvers.parse_solver(sv))
+        except InputError as exc:
+            if sv == wanted[0]:
+                raise _within(where, exc) from None
+            skipped.append(sv)  # an optional anchor solver that is not installed
+    return chosen, skipped
+
+
+def _case_runs(suite: str, data: dict, case: dict, where: str, reps: int, tl, chosen) -> list[Run]:
+    """The runs of one [[cases]] entry; repeats outermost, so configurations are measured side
+    by side in every round."""
+    unknown = sorted(set(case) - _case_keys())
+    if unknown:
+        raise InputError(f"{where}: unknown key(s): {', '.join(unknown)}")
+    encs = case.get("encodings", data.get("encodings", list(api.ENCODINGS)))
+    forms = case.get("formulations", data.get("formulations", [DEFAULT_FORMULATION]))
+    for e in encs:
+        api.check_encoding(e)
+    for form in forms:
+        api.check_formulation(form)
+    settings = {**data.get("settings", {}), **case.get("settings", {})}
+    return [Run(suite=suite, case=cname, encoding=e, formulation=form, repeat=rep, solver=solver,
+                scenario_data=sc.to_dict(), time_limit=case.get("time_limit", tl), settings=dict(settings),
+                floor=bool(data.get("floor", False)))
+            for sc, cname in _expand_case(case, where)
+            for rep in range(reps) for form in forms for solver in chosen for e in encs]
+
+
+def _expand_case(case: dict, where: str):
     """(scenario, case name) pairs of one [[cases]] entry."""
     if "generator" in case:
-        if case["generator"] != "stones":
-            raise InputError(f"{where}: cases[{i}]: unknown generator {case['generator']!r} (stones)")
-        for n in _as_list(case.get("regions", [5])):
-            for N in _as_list(case.get("horizons", case.get("horizon", 12))):
-                fam = case.get("family", "eventually-sequence")
-                d = int(case.get("size", 2))
-                data = generate.stones(int(n), int(N), generate.family(fam, int(n), d, int(N)))
-                yield from_dict(data, f"{where}: cases[{i}]"), f"{fam}-{d}-stones{n}-N{N}"
+        gen = case["generator"]
+        if gen not in GENERATORS:
+            raise InputError(f"{where}: unknown generator {gen!r} ({GENERATORS.choices()})")
+        for data, cname in GENERATORS[gen]().cases(case):
+            yield from_dict(data, where), cname
         return
     if "scenario" not in case:
-        raise InputError(f"{where}: cases[{i}] needs a scenario (or a generator)")
+        raise InputError(f"{where} needs a scenario (or a generator)")
     base = load(case["scenario"])
-    for N in _as_list(case.get("horizons", case.get("horizon"))):
+    for N in as_list(case.get("horizons", case.get("horizon"))):
         sc = base.with_(formula=case.get("formula"), horizon=N,
                         goal=tuple(case["goal"]) if "goal" in case else None)
         cname = case.get("name", base.name)
@@ -127,27 +146,20 @@ def _expand_case(case: dict, where: str, i: int):
         yield sc, cname
 
 
-def _as_list(v):
-    return v if isinstance(v, list) else [v]
-
-
-def execute(run: dict) -> dict:
+def execute(run: Run) -> dict:
     """One run: solve and verify; returns the table row. Top-level so processes and Dask
     workers can call it."""
-    sc = from_dict(run["scenario_data"], run["case"])
+    sc = from_dict(run.scenario_data, run.case)
     start = now()
-    settings = run.get("settings") or None
-    if not run["solver"] == "scip":
-        settings = None  # SCIP parameters mean nothing to another backend
-    row = api.solve(sc, run["encoding"], run["formulation"], run["solver"], run["time_limit"],
-                    settings=settings, floor=run.get("floor", False),
-                    semantics=run.get("semantics", "ltlf"))
-    meta = {k: run[k] for k in ("suite", "case", "repeat")}
+    settings = run.settings or None
+    if not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
+        settings = None  # SCIP parameters mean nothing to this backend
+    row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
+                    settings=settings, floor=run.floor, semantics=run.semantics)
+    meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat}
     meta.update(machine())
-    meta.update(start_time=start, time_limit=run["time_limit"], threads=1,
-                jobs=run.get("jobs", 1), seed=run.get("seed"),
-                solver_name=run["solver"], settings=str(run.get("settings") or {}),
-                scenario_data=run["scenario_data"])
+    meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
+                solver_name=run.solver, settings=str(run.settings or {}), scenario_data=run.scenario_data)
     return {**meta, **row}
 
 
@@ -157,14 +169,14 @@ def _progress(total: int, quiet: bool):
                 dynamic_ncols=True, file=sys.stderr)
 
 
-def run_runs(runs: list[dict], out: str | Path, jobs: int = 1, cluster: str | None = None,
+def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | None = None,
              resume: bool = False, quiet: bool = False) -> list[dict]:
     """Execute runs, appending each finished row to ``out``; returns the rows of this call."""
     if resume:
         have = done_keys(out)
-        runs = [r for r in runs if _key(r) not in have]
+        runs = [r for r in runs if r.key() not in have]
     for r in runs:
-        r["jobs"] = jobs if cluster is None else f"dask:{cluster}"
+        r.jobs = jobs if cluster is None else f"dask:{cluster}"
     table = CsvAppender(out)
     rows = []
     bar = _progress(len(runs), quiet)
@@ -190,16 +202,11 @@ def run_runs(runs: list[dict], out: str | Path, jobs: int = 1, cluster: str | No
                     finish(fut.result())
         else:
             for r in runs:
-                bar.set_description_str(f"{r['case']} {r['encoding']}")
+                bar.set_description_str(f"{r.case} {r.encoding}")
                 finish(execute(r))
     finally:
         bar.close()
     return rows
-
-
-def _key(run: dict) -> tuple:
-    return (str(run["suite"]), str(run["case"]), str(run["encoding"]), str(run["formulation"]),
-            str(run["repeat"]))
 
 
 def group_agreement(rows: list[dict], by=("suite", "case")) -> list[tuple]:

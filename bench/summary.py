@@ -7,7 +7,7 @@ import math
 
 import pandas as pd
 
-PROVEN = ("optimal", "infeasible")
+from ..solvers import DEFAULT_SOLVER, Status
 
 
 def _fmt(v, spec=".2f"):
@@ -53,15 +53,15 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
             m = d
             for k, v in reference.items():
                 m = m[m[k] == v]
-            m = m[m["solver"] == "scip"] if "solver" not in reference else m
+            m = m[m["solver"] == DEFAULT_SOLVER] if "solver" not in reference else m
             if len(m):
                 ref = m.iloc[0]["solve_seconds"]
-                ref_limited = "time_limit" in m.iloc[0]["status"]
+                ref_limited = Status.TIME_LIMIT in m.iloc[0]["status"].split("/")
         for _, r in d.iterrows():
-            if r["status"] == "licence_limit":
+            if r["status"] == Status.LICENCE_LIMIT:
                 lines.append(f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | over licence limit | - | - | - | - | - | - | - | - | - | - | - |")
                 continue
-            limited = "time_limit" in r["status"]
+            limited = Status.TIME_LIMIT in r["status"].split("/")
             if ref is None or not r["solve_seconds"] or (limited and ref_limited):
                 ratio = "-"
             else:  # a time-limited time is a lower bound on the real one

@@ -13,11 +13,13 @@ from functools import lru_cache
 
 import pandas as pd
 
+from .runs import Run
+
 #: columns stored as JSON text in CSV
 JSON_COLUMNS = ("trace", "feet", "footsteps", "scenario_data", "problems")
 
 #: identity of a run, for --resume
-KEY_COLUMNS = ("suite", "case", "encoding", "formulation", "repeat")
+KEY_COLUMNS = Run.KEY
 
 
 @lru_cache(maxsize=1)

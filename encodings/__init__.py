@@ -1,9 +1,14 @@
-"""The MIP side: the footstep model, the solver-neutral model description, the direct encodings."""
-from .model import Expr, Model
-from .footstep import FootstepModel, build as build_footstep_model, FORMULATIONS
-from .base import Encoding, RecursiveEncoding
-from .direct import DirectEncoding
-from .direct_tight import DirectTightEncoding
+"""The MIP side: the solver-neutral model description (``model``), the footstep model
+(``footstep``, with its levers under ``levers/``), the encoding interface and the recursion
+the direct encodings share (``base``), and the direct encodings, one file each.
 
-__all__ = ["Expr", "Model", "FootstepModel", "build_footstep_model", "FORMULATIONS",
-           "Encoding", "RecursiveEncoding", "DirectEncoding", "DirectTightEncoding"]
+Every module here is imported with the package, so each encoding registers itself in
+:data:`ENCODINGS`: a new encoding is one new file (see ``base``).
+"""
+from ..registry import discover
+from .base import ENCODINGS, Encoding, RecursiveEncoding
+from .model import Expr, Model
+
+discover(__name__, __path__)
+
+__all__ = ["ENCODINGS", "Encoding", "RecursiveEncoding", "Expr", "Model"]

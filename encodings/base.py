@@ -1,10 +1,16 @@
-"""The shared interface of every LTL encoding, and the recursion the direct encodings share.
+"""The shared interface of every LTL encoding, the encoding registry, and the recursion the
+direct encodings share.
 
 An encoding is a class with a ``name`` and ``encode(fm, formula)``: given the footstep model
 ``fm`` (a :class:`~footstep_ltl.encodings.footstep.FootstepModel`) and a Spot formula, it adds
 variables and rows to ``fm.model`` so that the model's feasible plans are exactly those whose
 region trace satisfies the formula at position 0 (LTLf, Spot's conventions). It knows nothing
-about solvers.
+about solvers. It registers itself with ``@ENCODINGS.register`` from its own module, in this
+package or in ``automata``; every command and default list of encodings reads the registry::
+
+    @ENCODINGS.register
+    class MyEncoding(DirectTightEncoding):
+        name = "my-encoding"
 
 The direct encodings give every subformula phi an indicator P_phi^k per position k, an affine
 expression in the model's variables equal to 1 iff phi holds at k; atoms are H[R, k], negation
@@ -13,7 +19,11 @@ of a temporal operator become rows (the paper's big-M/small-m pairs, or convex h
 """
 from __future__ import annotations
 
+from ..registry import Registry
 from .model import Expr, sum_exprs
+
+#: name -> encoding class, in registration order (this package's modules, then ``automata``'s)
+ENCODINGS = Registry("encoding")
 
 
 class Encoding:

@@ -11,13 +11,14 @@ The until of scenario 2 gives the paper's vectors T (N), B (N - 1) and P_phi1 (N
 """
 from __future__ import annotations
 
-from .base import RecursiveEncoding
+from .base import ENCODINGS, RecursiveEncoding
 from .model import sum_exprs
 
 M = 1000.0
 SMALL_M = 0.001
 
 
+@ENCODINGS.register
 class DirectEncoding(RecursiveEncoding):
     name = "direct"
 

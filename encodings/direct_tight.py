@@ -14,10 +14,11 @@ indicators are continuous and the encoding adds zero binaries to the footstep mo
 """
 from __future__ import annotations
 
-from .base import RecursiveEncoding
+from .base import ENCODINGS, RecursiveEncoding
 from .model import sum_exprs
 
 
+@ENCODINGS.register
 class DirectTightEncoding(RecursiveEncoding):
     name = "direct-tight"
 

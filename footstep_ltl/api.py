@@ -6,21 +6,23 @@ import itertools
 import math
 import time
 
+from . import automata  # noqa: F401  (registers the product encodings)
 from . import formula as fl
-from .automata.product import ProductEncoding, ProductRelaxedEncoding
-from .encodings.direct import DirectEncoding
-from .encodings.direct_tight import DirectTightEncoding
+from . import solvers
+from .encodings import ENCODINGS
 from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, parse_formulation
 from .errors import InputError, TranslationTimeout
 from .scenario import Scenario, load
-from . import solvers
+from .solvers import DEFAULT_SOLVER, Status
 from .verify import extract_plan, verify
 
-ENCODINGS = {cls.name: cls for cls in
-             (DirectEncoding, DirectTightEncoding, ProductEncoding, ProductRelaxedEncoding)}
-ENCODING_GROUPS = ("ltl", "automaton")
 #: agreement tolerance on objectives, on top of the solvers' reported gaps
 AGREE_RTOL = 1e-6
+
+
+def encoding_groups() -> set[str]:
+    """The variable groups of the encodings' own variables (counted as encoding_binaries)."""
+    return {cls.group for cls in ENCODINGS.values()}
 
 
 @dataclass
@@ -40,15 +42,13 @@ class Instance:
         return self.fm.model
 
 
-def check_encoding(name: str, flag: str = "--encoding") -> str:
-    if name not in ENCODINGS:
-        raise InputError(f"{flag}: unknown encoding {name!r} (choose from {', '.join(ENCODINGS)})")
-    return name
+def check_encoding(name: str) -> str:
+    return ENCODINGS.check(name, "encoding")
 
 
 def check_semantics(name: str) -> str:
     if name not in fl.SEMANTICS:
-        raise InputError(f"--semantics: unknown semantics {name!r} (ltlf or stutter)")
+        raise InputError(f"unknown semantics {name!r} (ltlf or stutter)", "semantics")
     return name
 
 
@@ -56,7 +56,7 @@ def check_formulation(name: str) -> str:
     try:
         parse_formulation(name)
     except ValueError as exc:
-        raise InputError(f"--formulation: {exc}") from None
+        raise InputError(str(exc), "formulation") from None
     return name
 
 
@@ -77,15 +77,15 @@ def build(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
 def size_row(inst: Instance) -> dict:
     m = inst.model
     return {"binaries": m.binaries, "continuous": m.continuous, "constraints": m.constraints,
-            "encoding_binaries": m.count("B", ENCODING_GROUPS),
-            "encoding_continuous": m.count("C", ENCODING_GROUPS),
+            "encoding_binaries": m.count("B", encoding_groups()),
+            "encoding_continuous": m.count("C", encoding_groups()),
             "automaton_states": inst.facts.get("automaton_states"),
             "automaton_transitions": inst.facts.get("automaton_transitions"),
             "translate_seconds": inst.facts.get("translate_seconds", 0.0)}
 
 
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
-          solver: str = "scip", time_limit: float | None = None,
+          solver: str = DEFAULT_SOLVER, time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = 60.0,
           relaxation: bool = True, floor: bool = False, semantics: str = "ltlf") -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
@@ -102,7 +102,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     try:
         inst = build(scenario, encoding, formulation, translate_time_limit, semantics)
     except TranslationTimeout as exc:
-        row.update(status="time_limit", message=f"translation: {exc}", objective=None,
+        row.update(status=Status.TIME_LIMIT, message=f"translation: {exc}", objective=None,
                    dual_bound=None, gap=None, trace=None, trace_ok=False, footsteps=None,
                    build_seconds=None, solve_seconds=None, nodes=None)
         return row
@@ -121,10 +121,10 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
                    footsteps=[list(p) for p in poses], objective_check=chk["objective_check"])
         if not chk["plan_ok"]:
-            row["status"] = "error"
+            row["status"] = Status.ERROR
             row["message"] = "plan failed verification: " + "; ".join(chk["errors"])
-    elif res.status == "optimal":
-        row["status"] = "error"
+    elif res.status.has_plan:
+        row["status"] = Status.ERROR
         row["message"] = "solver reported optimal without a solution"
     if relaxation:
         row.update(relaxation_row(inst, solver, time_limit, settings, row))
@@ -145,14 +145,14 @@ def floor_row(inst: Instance, solver: str, settings, values) -> dict:
 def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> dict:
     """Relaxation strength: the relaxed model's optimum and the root bound, with their gaps."""
     rel = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings, relax=True)
-    bound = rel.objective if rel.status == "optimal" else (math.inf if rel.status == "infeasible" else None)
+    bound = {Status.OPTIMAL: rel.objective, Status.INFEASIBLE: math.inf}.get(rel.status)
     out = {"relaxation_bound": bound, "relaxation_status": rel.status,
            "relaxation_seconds": rel.solve_seconds,
            "relaxation_solver": f"{solver} (integrality dropped)",
            "relaxation_vars": rel.extra.get("solver_vars"),
            "relaxation_constraints": rel.extra.get("solver_constraints"),
            "relaxation_gap": None, "root_gap": None}
-    opt = row.get("objective") if row.get("status") == "optimal" else None
+    opt = row.get("objective") if row.get("status") == Status.OPTIMAL else None
     if opt is not None:
         scale = max(1.0, abs(opt))
         if bound is not None and math.isfinite(bound):
@@ -162,20 +162,24 @@ def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> di
     return out
 
 
+def status_of(row: dict) -> Status:
+    """A row's status as a :class:`Status` (rows read back from a table hold plain strings)."""
+    return Status(row["status"])
+
+
 def agree(rows: list[dict]) -> tuple[bool, list[str]]:
     """Same status, objectives equal within AGREE_RTOL plus the reported gaps, every plan verified."""
     problems = []
-    rows = [r for r in rows if r["status"] != "licence_limit"]  # no answer, nothing to compare
-    proven = [r for r in rows if r["status"] in ("optimal", "infeasible")]
+    rows = [r for r in rows if status_of(r).answered]  # a licence refusal: nothing to compare
+    proven = [r for r in rows if status_of(r).proven]
+    opt = [r for r in proven if status_of(r) == Status.OPTIMAL]
     for r in rows:
-        if r["status"] == "error":
+        if status_of(r) == Status.ERROR:
             problems.append(f"{_label(r)}: error: {r.get('message', '')}")
-        if r["status"] == "optimal" and not r.get("trace_ok"):
+        if status_of(r) == Status.OPTIMAL and not r.get("trace_ok"):
             problems.append(f"{_label(r)}: plan's trace fails the checkers")
-    statuses = {r["status"] for r in proven}
-    if len(statuses) > 1:
+    if len({status_of(r) for r in proven}) > 1:
         problems.append("status differs: " + ", ".join(f"{_label(r)}={r['status']}" for r in proven))
-    opt = [r for r in proven if r["status"] == "optimal"]
     for a, b in itertools.combinations(opt, 2):
         tol = AGREE_RTOL * max(1.0, abs(a["objective"])) + _gap_abs(a) + _gap_abs(b)
         if abs(a["objective"] - b["objective"]) > tol:
@@ -183,20 +187,20 @@ def agree(rows: list[dict]) -> tuple[bool, list[str]]:
                             f"{_label(b)}={b['objective']:.8g}")
     # a time-limited incumbent below a proven optimum is also a contradiction
     for r in rows:
-        if r["status"] == "time_limit" and r.get("objective") is not None:
+        if status_of(r) == Status.TIME_LIMIT and r.get("objective") is not None:
             for o in opt:
                 if r["objective"] < o["objective"] - AGREE_RTOL * max(1.0, abs(o["objective"])) - _gap_abs(o):
                     problems.append(f"{_label(r)} found {r['objective']:.8g}, below the optimum "
                                     f"{o['objective']:.8g} proven by {_label(o)}")
             for o in proven:
-                if o["status"] == "infeasible":
+                if status_of(o) == Status.INFEASIBLE:
                     problems.append(f"{_label(r)} found a plan, {_label(o)} proved infeasibility")
     return not problems, problems
 
 
 def _label(r) -> str:
     parts = [r["encoding"]]
-    for key, default in (("formulation", DEFAULT_FORMULATION), ("solver", "scip")):
+    for key, default in (("formulation", DEFAULT_FORMULATION), ("solver", DEFAULT_SOLVER)):
         if r.get(key, default) != default:
             parts.append(str(r[key]))
     return "/".join(parts)
@@ -208,10 +212,12 @@ def _gap_abs(r) -> float:
     return r["gap"] * max(1.0, abs(r["objective"]))
 
 
-def compare(scenario: Scenario, encodings=("direct", "direct-tight", "product", "product-relaxed"),
-            formulation: str = DEFAULT_FORMULATION, solver: str = "scip", time_limit: float | None = None,
-            settings: dict | None = None, semantics: str = "ltlf") -> dict:
-    """Solve the same instance with every encoding; {'agree': bool, 'problems': [...], 'rows': [...]}."""
+def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMULATION,
+            solver: str = DEFAULT_SOLVER, time_limit: float | None = None, settings: dict | None = None,
+            semantics: str = "ltlf") -> dict:
+    """Solve the same instance with every encoding (default: every registered one);
+    {'agree': bool, 'problems': [...], 'rows': [...]}."""
+    encodings = list(ENCODINGS) if encodings is None else list(encodings)
     for e in encodings:
         check_encoding(e)
     rows = [solve(scenario, e, formulation, solver, time_limit, settings, semantics=semantics)
@@ -221,7 +227,7 @@ def compare(scenario: Scenario, encodings=("direct", "direct-tight", "product", 
 
 
 def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,
-          encoding: str = "direct-tight", formulation: str = DEFAULT_FORMULATION, solver: str = "scip",
+          encoding: str = "direct-tight", formulation: str = DEFAULT_FORMULATION, solver: str = DEFAULT_SOLVER,
           time_limit: float | None = None) -> dict:
     """The paper's accessibility query: can footstep ``within`` (1-based) or an earlier one be
     in ``region``?  Encodes F[0:K-1] region on a horizon of K footsteps (at least 3) and solves:
@@ -229,21 +235,22 @@ def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,
     With ``minimal`` it tries K = 1, 2, ... up to ``within`` and reports the smallest reachable.
     Returns {'region', 'within', 'reachable': True | False | None, 'rows': [...]}."""
     if region not in scenario.region_names:
-        raise InputError(f"--region: {region!r} is not a region of {scenario.name} "
-                         f"(regions: {', '.join(scenario.region_names)})")
+        raise InputError(f"{region!r} is not a region of {scenario.name} "
+                         f"(regions: {', '.join(scenario.region_names)})", "region")
     if within < 1:
-        raise InputError(f"--within: must be at least 1, got {within}")
+        raise InputError(f"must be at least 1, got {within}", "within")
     rows = []
     for K in (range(1, within + 1) if minimal else [within]):
         sc = scenario.with_(formula=f"F[0:{K - 1}] {region}", horizon=max(3, K))
         row = solve(sc, encoding, formulation, solver, time_limit, relaxation=False)
         row["within"] = K
         rows.append(row)
-        if row["status"] == "optimal" and minimal:
+        if row["status"] == Status.OPTIMAL and minimal:
             break
     last = rows[-1]
-    verdict = {"optimal": True, "infeasible": False}.get(last["status"])
+    verdict = {Status.OPTIMAL: True, Status.INFEASIBLE: False}.get(last["status"])
     return {"region": region, "within": last["within"], "reachable": verdict, "rows": rows}
 
 
-__all__ = ["reach", "ENCODINGS", "Instance", "build", "solve", "compare", "agree", "load", "size_row"]
+__all__ = ["reach", "ENCODINGS", "Instance", "build", "solve", "compare", "agree", "load", "size_row",
+           "Status", "status_of"]

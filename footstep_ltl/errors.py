@@ -1,8 +1,19 @@
 """Errors the command line turns into one clear line and exit code 2."""
+from __future__ import annotations
 
 
 class InputError(Exception):
-    """Bad input: a scenario, a formula or a flag. The message names the problem."""
+    """Bad input: a scenario, a formula or a parameter. ``message`` names the problem;
+    ``param``, when set, is the keyword of the library call that got the bad value
+    (``encoding``, ``solver``, ``horizon``, ...). The command line shows the matching flag."""
+
+    def __init__(self, message: str, param: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.param = param
+
+    def __str__(self) -> str:
+        return f"{self.param}: {self.message}" if self.param else self.message
 
 
 class TranslationTimeout(Exception):

@@ -26,23 +26,27 @@ SUPPORTED = {"tt", "ff", "ap", "Not", "And", "Or", "Implies", "Equiv", "Xor",
              "X", "strong_X", "U", "R", "W", "M", "F", "G"}
 
 
-def parse(text: str, propositions: list[str] | None = None, where: str = "formula") -> spot.formula:
-    """Parse ``text`` with Spot; refuse SERE operators and propositions not in ``propositions``."""
+def parse(text: str, propositions: list[str] | None = None, where: str | None = "formula",
+          param: str | None = None) -> spot.formula:
+    """Parse ``text`` with Spot; refuse SERE operators and propositions not in ``propositions``.
+    The InputError's message starts with ``where`` (when given) and carries ``param``."""
+    def refuse(message):
+        return InputError(f"{where}: {message}" if where else message, param)
+
     try:
         f = spot.formula(text)
     except SyntaxError as exc:
         first = str(exc).strip().splitlines()
         detail = " ".join(line.strip() for line in first[1:3]) if len(first) > 1 else first[0]
-        raise InputError(f"{where}: cannot parse {text!r}: {detail}") from None
+        raise refuse(f"cannot parse {text!r}: {detail}") from None
     bad = sorted({sub.kindstr() for sub in subformulas(f)} - SUPPORTED)
     if bad:
-        raise InputError(f"{where}: {text!r} uses unsupported operator(s) {', '.join(bad)}"
-                         " (only LTL operators, no SERE)")
+        raise refuse(f"{text!r} uses unsupported operator(s) {', '.join(bad)} (only LTL operators, no SERE)")
     if propositions is not None:
         unknown = sorted(set(atoms(f)) - set(propositions))
         if unknown:
-            raise InputError(f"{where}: proposition(s) {', '.join(unknown)} name no region"
-                             f" (regions: {', '.join(propositions)})")
+            raise refuse(f"proposition(s) {', '.join(unknown)} name no region"
+                         f" (regions: {', '.join(propositions)})")
     return f
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 import math
-from importlib import resources
 from pathlib import Path
 import tomllib
 
@@ -20,7 +19,6 @@ from . import formula as fl
 PAPER_OFFSETS = ((0.0, 0.1), (0.0, -0.8))
 PAPER_RADII = (0.55, 0.55)
 PAPER_MAX_TURN = math.pi / 8
-
 
 
 @dataclass(frozen=True)
@@ -118,14 +116,15 @@ class Scenario:
         where = self.source or self.name
         out = self
         if formula is not None:
-            fl.parse(formula, self.propositions, where="--formula")
+            fl.parse(formula, self.propositions, where=None, param="formula")
             out = replace(out, formula=formula)
         if horizon is not None:
             if horizon < 3:
-                raise InputError(f"--horizon: must be at least 3 (two fixed footsteps and one more), got {horizon}")
+                raise InputError(f"must be at least 3 (two fixed footsteps and one more), got {horizon}",
+                                 "horizon")
             out = replace(out, horizon=int(horizon))
         if goal is not None:
-            out = replace(out, goal=_vec(goal, 3, "--goal", where))
+            out = replace(out, goal=_vec(goal, 3, "goal", where))
         return out
 
     def to_dict(self) -> dict:
@@ -147,8 +146,8 @@ class Scenario:
 
 
 def scenario_dir() -> Path:
-    """The shipped scenario files (bench/scenarios/, installed as package data)."""
-    return Path(str(resources.files("footstep_ltl.bench") / "scenarios"))
+    """The shipped scenario files: ``scenarios/`` beside this module (package data)."""
+    return Path(__file__).with_name("scenarios")
 
 
 FEET = ("left", "right")
@@ -202,57 +201,101 @@ def _table(data, key: str, allowed: set[str], where: str) -> dict:
 
 
 def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
+    """A scenario from its file format (a dict, as ``tomllib`` reads it); InputError naming
+    ``where`` and the problem otherwise."""
+    _check_keys(data, where)
+    name = _name(data["name"], where)
+    horizon = _horizon(data["horizon"], where)
+    formula = _formula(data["formula"], where)
+    goal = _vec(data["goal"], 3, "goal", where)
+    left, right = _start(data["start"], where)
+    regions = _regions(data["regions"], where)
+    kw = {**_reachability(data, where), **_cost(data, where), **_contact_ordering(data, where)}
+    sc = Scenario(name=name, description=_description(data, where), horizon=horizon, formula=formula,
+                  goal=goal, start_left=left, start_right=right, regions=regions, source=where, **kw)
+    sc.parsed_formula()  # refuses a formula that does not parse or names no region
+    for foot, pose in (("left", left), ("right", right)):
+        if not any(r.contains(pose[0], pose[1]) for r in regions):
+            raise InputError(f"{where}: start.{foot} ({pose[0]}, {pose[1]}) lies in no region")
+    return sc
+
+
+def _check_keys(data: dict, where: str) -> None:
     unknown = sorted(set(data) - _TOP)
     if unknown:
         raise InputError(f"{where}: unknown key(s): {', '.join(unknown)}")
     missing = sorted(_REQUIRED - set(data))
     if missing:
         raise InputError(f"{where}: missing key(s): {', '.join(missing)}")
-    name = data["name"]
+
+
+def _name(name, where: str) -> str:
     if not isinstance(name, str) or not name:
         raise InputError(f"{where}: name must be a non-empty string")
-    horizon = data["horizon"]
+    return name
+
+
+def _horizon(horizon, where: str) -> int:
     if isinstance(horizon, bool) or not isinstance(horizon, int):
         raise InputError(f"{where}: horizon must be an integer")
     if horizon < 3:
         raise InputError(f"{where}: horizon must be at least 3 (two fixed footsteps and one more), got {horizon}")
-    if not isinstance(data["formula"], str):
+    return horizon
+
+
+def _formula(text, where: str) -> str:
+    if not isinstance(text, str):
         raise InputError(f"{where}: formula must be a string")
-    goal = _vec(data["goal"], 3, "goal", where)
-    start = _table(data["start"], "start", {"left", "right"}, where)
+    return text
+
+
+def _description(data: dict, where: str) -> str:
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise InputError(f"{where}: description must be a string")
+    return description
+
+
+def _start(start, where: str):
+    start = _table(start, "start", {"left", "right"}, where)
     if set(start) != {"left", "right"}:
         raise InputError(f"{where}: [start] needs both left and right")
-    left = _vec(start["left"], 3, "start.left", where)
-    right = _vec(start["right"], 3, "start.right", where)
+    return _vec(start["left"], 3, "start.left", where), _vec(start["right"], 3, "start.right", where)
 
-    raw_regions = data["regions"]
-    if not isinstance(raw_regions, list) or not raw_regions:
+
+def _regions(raw, where: str) -> tuple[Region, ...]:
+    if not isinstance(raw, list) or not raw:
         raise InputError(f"{where}: regions must be a non-empty array of tables [[regions]]")
-    regions = []
-    for i, r in enumerate(raw_regions):
-        r = _table(r, f"regions[{i}]", {"name", "box", "vertices", "reachability"}, where)
-        rname = r.get("name")
-        if not isinstance(rname, str) or not rname.isidentifier() or rname in ("true", "false") + FEET:
-            raise InputError(f"{where}: regions[{i}] needs a name usable as a proposition, not "
-                             f"true, false, left or right (got {rname!r})")
-        if ("box" in r) == ("vertices" in r):
-            raise InputError(f"{where}: region {rname}: give exactly one of box or vertices")
-        if "box" in r:
-            regions.append(Region.from_box(rname, _vec(r["box"], 4, f"region {rname} box", where), where))
-        else:
-            verts = r["vertices"]
-            if not isinstance(verts, list):
-                raise InputError(f"{where}: region {rname}: vertices must be a list of [x, y]")
-            regions.append(Region.from_vertices(
-                rname, [_vec(v, 2, f"region {rname} vertex", where) for v in verts], where))
-        if "reachability" in r:
-            rr = _table(r["reachability"], f"regions[{i}].reachability", {"offsets", "radii"}, where)
-            regions[-1] = replace(regions[-1], stride=_circles(rr, f"region {rname} reachability", where))
+    regions = [_region(r, i, where) for i, r in enumerate(raw)]
     names = [r.name for r in regions]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise InputError(f"{where}: duplicate region name(s): {', '.join(dup)}")
+    return tuple(regions)
 
+
+def _region(r, i: int, where: str) -> Region:
+    r = _table(r, f"regions[{i}]", {"name", "box", "vertices", "reachability"}, where)
+    rname = r.get("name")
+    if not isinstance(rname, str) or not rname.isidentifier() or rname in ("true", "false") + FEET:
+        raise InputError(f"{where}: regions[{i}] needs a name usable as a proposition, not "
+                         f"true, false, left or right (got {rname!r})")
+    if ("box" in r) == ("vertices" in r):
+        raise InputError(f"{where}: region {rname}: give exactly one of box or vertices")
+    if "box" in r:
+        region = Region.from_box(rname, _vec(r["box"], 4, f"region {rname} box", where), where)
+    else:
+        verts = r["vertices"]
+        if not isinstance(verts, list):
+            raise InputError(f"{where}: region {rname}: vertices must be a list of [x, y]")
+        region = Region.from_vertices(rname, [_vec(v, 2, f"region {rname} vertex", where) for v in verts], where)
+    if "reachability" in r:
+        rr = _table(r["reachability"], f"regions[{i}].reachability", {"offsets", "radii"}, where)
+        region = replace(region, stride=_circles(rr, f"region {rname} reachability", where))
+    return region
+
+
+def _reachability(data: dict, where: str) -> dict:
     kw = {}
     if "reachability" in data:
         reach = _table(data["reachability"], "reachability", {"offsets", "radii", "max_turn"}, where)
@@ -263,6 +306,11 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
             if mt <= 0:
                 raise InputError(f"{where}: reachability.max_turn must be positive")
             kw["max_turn"] = mt
+    return kw
+
+
+def _cost(data: dict, where: str) -> dict:
+    kw = {}
     if "cost" in data:
         cost = _table(data["cost"], "cost", {"goal_weight", "step_weight"}, where)
         for key in ("goal_weight", "step_weight"):
@@ -271,27 +319,18 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
                 if any(v < 0 for v in w):
                     raise InputError(f"{where}: cost.{key} must be non-negative")
                 kw[key] = w
+    return kw
 
+
+def _contact_ordering(data: dict, where: str) -> dict:
     co = data.get("contact_ordering", False)
     if co not in (True, False, "free"):
         raise InputError(f"{where}: contact_ordering must be true, false or \"free\", got {co!r}")
-    if co:
-        kw["contact_ordering"] = co
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise InputError(f"{where}: description must be a string")
-    sc = Scenario(name=name, description=description, horizon=horizon, formula=data["formula"],
-                  goal=goal, start_left=left, start_right=right, regions=tuple(regions),
-                  source=where, **kw)
-    sc.parsed_formula()  # refuses a formula that does not parse or names no region
-    for foot, pose in (("left", left), ("right", right)):
-        if not any(r.contains(pose[0], pose[1]) for r in regions):
-            raise InputError(f"{where}: start.{foot} ({pose[0]}, {pose[1]}) lies in no region")
-    return sc
+    return {"contact_ordering": co} if co else {}
 
 
 def load(path: str | Path) -> Scenario:
-    """Load a scenario file; a bare name (e.g. ``paper-until``) looks in bench/scenarios/."""
+    """Load a scenario file; a bare name (e.g. ``paper-until``) is a shipped scenario."""
     p = Path(path)
     if not p.exists() and not p.suffix and (scenario_dir() / f"{p.name}.toml").exists():
         p = scenario_dir() / f"{p.name}.toml"

@@ -12,9 +12,11 @@ import math
 
 from . import formula as fl
 from .errors import TranslationTimeout
+from .timelimit import with_time_limit
 
-# The checker's own copy of the model's data, written from paper-scenarios.md and not imported
-# from the encodings, so that a slip there is not hidden by the same slip here.
+# The checker's own copy of the model's data, written from the LTL paper's tables of the
+# piecewise-linear sin and cos (as in Deits & Tedrake's planner) and not imported from the
+# encodings, so that a slip there is not hidden by the same slip here.
 _PI = math.pi
 _SIN = [(-_PI, 1 - _PI, lambda t: -t - _PI), (1 - _PI, -1, lambda t: -1.0), (-1, 1, lambda t: t),
         (1, _PI - 1, lambda t: 1.0), (_PI - 1, _PI, lambda t: -t + _PI)]
@@ -122,7 +124,7 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
     letters = fl.alphabet(regions, formula)
     w = fl.word(trace, feet, letters)
     try:
-        aut_ok = _spot_accepts(formula, w, letters, semantics, translate_time_limit)
+        aut_ok = spot_accepts(formula, w, letters, semantics, translate_time_limit)
     except TranslationTimeout as exc:
         return False, [f"trace check by automaton impossible: {exc}"]
     if not ev:
@@ -137,8 +139,9 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
 ALIVE = "__alive"
 
 
-def _spot_accepts(formula, w, letters, semantics, time_limit) -> bool:
-    from .automata.translate import with_time_limit
+def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None = 60.0) -> bool:
+    """Spot's own verdict on the word ``w`` (a list of letters): the lasso word intersected with
+    Spot's automaton for the formula, in a process bounded by ``time_limit`` (None: no bound)."""
     return with_time_limit(_spot_accepts_now, (str(formula), w, letters, semantics), time_limit,
                            "checking the trace")
 

@@ -1,33 +1,50 @@
-"""Solver backends: each turns the solver-neutral model description into a solver model."""
+"""Solver backends, one file each: each turns the solver-neutral model description into a
+solver model. Every module here is imported with the package, so each backend registers
+itself in :data:`SOLVERS` (see ``base``)."""
 from __future__ import annotations
 
 from ..errors import InputError
-from .base import SolveResult, relative_gap
+from ..registry import discover
+from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
+
+discover(__name__, __path__)
+
+DEFAULT_SOLVER = "scip"
+
+
+def usages() -> str:
+    """How solver specs are written, for messages and help: "scip or cvxpy:NAME"."""
+    names = [DEFAULT_SOLVER] + [n for n in SOLVERS if n != DEFAULT_SOLVER]
+    usage = [SOLVERS[n].usage for n in names]
+    return usage[0] if len(usage) == 1 else ", ".join(usage[:-1]) + " or " + usage[-1]
+
+
+def backend_class(spec: str) -> type[Backend]:
+    """The backend class of a solver spec (``scip``, ``cvxpy:NAME``, ...)."""
+    name, sep, _ = spec.partition(":")
+    cls = SOLVERS.get(name)
+    if cls is None or bool(sep) != cls.takes_arg:
+        raise InputError(f"unknown solver {spec!r} (use {usages()})", "solver")
+    return cls
 
 
 def parse_solver(spec: str) -> str:
-    """Validate ``scip`` or ``cvxpy:NAME`` (NAME an installed cvxpy solver)."""
-    if spec == "scip":
-        return spec
-    if spec.startswith("cvxpy:"):
-        name = spec.split(":", 1)[1].upper()
-        import cvxpy as cp
-        if name not in cp.installed_solvers():
-            raise InputError(f"--solver: cvxpy solver {name} is not installed "
-                             f"(installed: {', '.join(cp.installed_solvers())})")
-        return f"cvxpy:{name}"
-    raise InputError(f"--solver: unknown solver {spec!r} (use scip or cvxpy:NAME)")
+    """Validate a solver spec; returns it in canonical form (``cvxpy:cplex`` -> ``cvxpy:CPLEX``)."""
+    return backend_class(spec).canonical(spec.partition(":")[2])
 
 
-def solve(model, solver: str = "scip", time_limit: float | None = None, relax: bool = False,
+def accepts_settings(spec: str, dialect: str) -> bool:
+    """Does the backend of ``spec`` take settings in ``dialect`` (e.g. "scip")?"""
+    return backend_class(spec).settings_dialect == dialect
+
+
+def solve(model, solver: str = DEFAULT_SOLVER, time_limit: float | None = None, relax: bool = False,
           settings: dict | None = None, initial=None) -> SolveResult:
-    if solver == "scip":
-        from . import scip
-        return scip.solve(model, time_limit=time_limit, settings=settings, relax=relax, initial=initial)
-    if solver.startswith("cvxpy:"):
-        from . import cvxpy_backend
-        return cvxpy_backend.solve(model, solver.split(":", 1)[1], time_limit=time_limit, relax=relax)
-    raise InputError(f"--solver: unknown solver {solver!r}")
+    """Solve a model description with the backend of ``solver``."""
+    cls = backend_class(solver)
+    return cls(solver.partition(":")[2]).solve(model, time_limit=time_limit, relax=relax,
+                                                settings=settings, initial=initial)
 
 
-__all__ = ["SolveResult", "relative_gap", "parse_solver", "solve"]
+__all__ = ["SOLVERS", "Backend", "SolveResult", "Status", "relative_gap", "parse_solver", "usages",
+           "accepts_settings", "solve", "DEFAULT_SOLVER"]

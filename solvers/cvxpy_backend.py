@@ -7,7 +7,8 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from .base import SolveResult, relative_gap
+from ..errors import InputError
+from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
 
 
 def _matrix(exprs, n):
@@ -59,9 +60,10 @@ def to_cvxpy(model, relax: bool = False):
     return prob, x
 
 
-#: size limits of the free licences (measurements.md): (variables, rows); Gurobi's pip
-#: licence allows 200 variables once the model has a quadratic (here conic) part
-#: licence; it also refused a 150-variable instance with about 250 rows here, so rows count too
+#: size limits of the free licences: (variables, rows). CPLEX Community Edition: 1000
+#: variables and 1000 constraints. Gurobi's pip licence: 2000 variables and 2000 linear rows,
+#: but 200 variables once the model has a quadratic (here conic) part (Gurobi's error 10010 at
+#: optimize); it also refused a 150-variable instance with about 250 rows here, so rows count too
 FREE_LIMITS = {"CPLEX": (1000, 1000), "GUROBI": (200, 200)}
 
 
@@ -120,29 +122,50 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
         over = _over_free_licence(prob, name)
         if over:
             licence, text = True, over
-        return SolveResult(status="licence_limit" if licence else "error", solver=f"cvxpy:{name}",
+        return SolveResult(status=Status.LICENCE_LIMIT if licence else Status.ERROR, solver=f"cvxpy:{name}",
                            solver_version=f"cvxpy {cp.__version__}",
                            solve_seconds=time.perf_counter() - t0,
                            message=("over licence limit: " if licence else "") + text[:300])
     st = prob.status
     stats = prob.solver_stats
     secs = stats.solve_time if stats and stats.solve_time is not None else time.perf_counter() - t0
-    res = SolveResult(status="error", solver=f"cvxpy:{name}",
+    res = SolveResult(status=Status.ERROR, solver=f"cvxpy:{name}",
                       solver_version=f"cvxpy {cp.__version__}", solve_seconds=float(secs),
                       nodes=getattr(stats, "num_iters", None) if stats else None)
     if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        res.status = "optimal"
+        res.status = Status.OPTIMAL
     elif st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-        res.status = "infeasible"
+        res.status = Status.INFEASIBLE
     elif st == cp.USER_LIMIT:
-        res.status = "time_limit"
+        res.status = Status.TIME_LIMIT
     else:
         res.message = f"cvxpy status {st}"
-    if x.value is not None and res.status in ("optimal", "time_limit"):
+    if x.value is not None and res.status in (Status.OPTIMAL, Status.TIME_LIMIT):
         res.values = [float(v) for v in x.value]
         res.objective = float(prob.value) if prob.value is not None else None
-        if res.status == "optimal":
+        if res.status == Status.OPTIMAL:
             # cvxpy exposes no dual bound for mixed-integer problems; a proven optimum is its own
             res.dual_bound = res.objective
             res.gap = relative_gap(res.objective, res.dual_bound)
     return res
+
+
+@SOLVERS.register
+class CvxpyBackend(Backend):
+    """``cvxpy:NAME``: any installed cvxpy solver; takes no settings (its own tolerances above)."""
+
+    name = "cvxpy"
+    usage = "cvxpy:NAME"
+    takes_arg = True
+
+    @classmethod
+    def canonical(cls, arg: str) -> str:
+        import cvxpy as cp
+        name = arg.upper()
+        if name not in cp.installed_solvers():
+            raise InputError(f"cvxpy solver {name} is not installed "
+                             f"(installed: {', '.join(cp.installed_solvers())})", "solver")
+        return f"cvxpy:{name}"
+
+    def solve(self, model, time_limit=None, relax=False, settings=None, initial=None) -> SolveResult:
+        return solve(model, self.arg, time_limit=time_limit, relax=relax)

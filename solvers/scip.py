@@ -11,10 +11,11 @@ import tempfile
 import pyscipopt
 from pyscipopt.scip import ExprCons
 
-from .base import SolveResult, relative_gap
+from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
 
-#: settings measured on this model (measurements.md): the mpec heuristic and the aggregation
-#: separator cost more than they give; CPU clock; one thread (SCIP's default).
+#: settings measured on this model: the mpec heuristic and the aggregation separator cost more
+#: than they give (with both off, the paper's until scenario, N = 13, tight formulation, went
+#: from 70 s to 34 s); CPU clock (SCIP's timing/clocktype 1); one thread (SCIP's default).
 DEFAULT_SETTINGS = {
     "heuristics/mpec/freq": -1,
     "separating/aggregation/freq": -1,
@@ -25,8 +26,8 @@ DEFAULT_SETTINGS = {
     "numerics/feastol": 1e-8,
 }
 
-_STATUS = {"optimal": "optimal", "infeasible": "infeasible", "timelimit": "time_limit",
-           "gaplimit": "optimal"}
+_STATUS = {"optimal": Status.OPTIMAL, "infeasible": Status.INFEASIBLE, "timelimit": Status.TIME_LIMIT,
+           "gaplimit": Status.OPTIMAL}
 
 
 #: SCIP's nonlinear handler lowers the LP feasibility tolerance below 1e-10 now and then when
@@ -113,15 +114,15 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
     with _filtered_stderr():
         s.optimize()
     raw = s.getStatus()
-    status = _STATUS.get(raw, "error")
+    status = _STATUS.get(raw, Status.ERROR)
     res = SolveResult(status=status, solver="scip", solver_version=version(),
                       solve_seconds=s.getSolvingTime(), nodes=s.getNNodes(),
-                      message="" if status != "error" else f"SCIP status {raw}", extra=sizes)
-    if s.getNSols() > 0 and status != "infeasible":
+                      message="" if status != Status.ERROR else f"SCIP status {raw}", extra=sizes)
+    if s.getNSols() > 0 and status != Status.INFEASIBLE:
         best = s.getBestSol()
         res.values = [s.getSolVal(best, v) for v in xs]
         res.objective = s.getObjVal()
-    if status in ("optimal", "time_limit"):
+    if status in (Status.OPTIMAL, Status.TIME_LIMIT):
         db = s.getDualbound()
         res.dual_bound = None if s.isInfinity(abs(db)) else db
         res.gap = relative_gap(res.objective, res.dual_bound)
@@ -130,6 +131,18 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
             res.root_bound = None if s.isInfinity(abs(rb)) else rb  # SCIP's infinity is 1e20
         except Exception:  # pragma: no cover - older pyscipopt
             res.root_bound = None
-    if status == "time_limit" and res.values is None:
+    if status == Status.TIME_LIMIT and res.values is None:
         res.message = "time limit before any feasible plan"
     return res
+
+
+@SOLVERS.register
+class ScipBackend(Backend):
+    """``scip``: SCIP through pyscipopt, the default; takes SCIP parameters as settings."""
+
+    name = "scip"
+    usage = "scip"
+    settings_dialect = "scip"
+
+    def solve(self, model, time_limit=None, relax=False, settings=None, initial=None) -> SolveResult:
+        return solve(model, time_limit=time_limit, settings=settings, relax=relax, initial=initial)

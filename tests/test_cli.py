@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from footstep_ltl.bench.cli import main
+from footstep_ltl.cli import main
 from footstep_ltl.scenario import scenario_dir
 
 DATA = Path(__file__).parent / "data"
@@ -117,7 +117,7 @@ def test_bad_flags_refused(capsys, argv, message):
 
 
 def test_console_script_exit_code_and_no_traceback(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "footstep_ltl.bench.cli", "solve", QUAD, "--horizon", "1"],
+    proc = subprocess.run([sys.executable, "-m", "footstep_ltl.cli", "solve", QUAD, "--horizon", "1"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
 

@@ -146,7 +146,7 @@ def test_max_stride_bounds_every_feasible_step(until_small):
     """Sample steps that satisfy both circles for random orientations: none is longer."""
     import math
     import random
-    from footstep_ltl.encodings.footstep import (COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE,
+    from footstep_ltl.encodings.geometry import (COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE,
                                                  circle_offsets, max_stride, pwl)
     sc = until_small
     bound = max_stride(sc)

@@ -10,7 +10,7 @@ import spot
 
 from footstep_ltl import api, load
 from footstep_ltl.bench import cross as cross_mod
-from footstep_ltl.bench.cli import main
+from footstep_ltl.cli import main
 from footstep_ltl.scenario import from_dict, scenario_dir
 from footstep_ltl.verify import check_geometry, check_trace
 

@@ -7,7 +7,7 @@ import pytest
 from footstep_ltl import api
 from footstep_ltl.bench import cross as cross_mod
 from footstep_ltl.bench import harness
-from footstep_ltl.bench.cli import main
+from footstep_ltl.cli import main
 from footstep_ltl.bench.table import read
 from footstep_ltl.encodings.base import Encoding
 
@@ -149,11 +149,11 @@ def test_bad_suite_refused(tmp_path, capsys):
 def test_shipped_suites_expand():
     for name in ("paper", "scaling"):
         s = harness.load_suite(name)
-        assert s.runs and all(r["encoding"] in api.ENCODINGS for r in s.runs)
+        assert s.runs and all(r.encoding in api.ENCODINGS for r in s.runs)
     assert harness.load_suite("random").kind == "cross"
     scaling = harness.load_suite("scaling")
-    assert {r["scenario_data"]["horizon"] for r in scaling.runs} >= {8, 40}
-    assert max(len(r["scenario_data"]["regions"]) for r in scaling.runs) == 20
+    assert {r.scenario_data["horizon"] for r in scaling.runs} >= {8, 40}
+    assert max(len(r.scenario_data["regions"]) for r in scaling.runs) == 20
 
 
 def test_csv_appender_extends_the_header_without_losing_rows(tmp_path):

@@ -1,4 +1,4 @@
-"""Generated benchmark maps and formula families (the scaling suite), as plain data.
+"""``stones``: generated stepping-stone maps and formula families (the scaling suite).
 
 ``stones(n)``: n square stepping stones on a grid, row by row, the start stance on stone R1;
 the goal on the last stone. Formula families over the stones, each with a size parameter:
@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import math
 
-from ..errors import InputError
+from ...errors import InputError
+from .base import GENERATORS, Generator, as_list, horizons
 
 STONE = 0.45      # side of a stone (m)
 PITCH = 0.5       # centre distance between neighbouring stones (m)
@@ -71,3 +72,19 @@ def _near(stone: str, n: int) -> str:
     """A stone or any of the stones numbered next to it (a corridor, not a single stone)."""
     i = int(stone[1:])
     return "(" + " | ".join(f"R{j}" for j in range(max(1, i - 1), min(n, i + 1) + 1)) + ")"
+
+
+@GENERATORS.register
+class Stones(Generator):
+    """Case keys: ``regions`` (stone counts, default [5]), ``horizons`` (default 12),
+    ``family`` (default eventually-sequence) and ``size`` (default 2)."""
+
+    name = "stones"
+    keys = frozenset({"regions", "family", "size"})
+
+    def cases(self, case):
+        for n in as_list(case.get("regions", [5])):
+            for N in horizons(case, 12):
+                fam = case.get("family", "eventually-sequence")
+                d = int(case.get("size", 2))
+                yield stones(int(n), int(N), family(fam, int(n), d, int(N))), f"{fam}-{d}-stones{n}-N{N}"

@@ -1,4 +1,5 @@
-"""The Python API as pandas DataFrames: the same operations as the command line.
+"""The Python API as pandas DataFrames: the same operations as the command line, over
+``footstep_ltl.api`` (plain dicts) and the harness.
 
 >>> import footstep_ltl as fl
 >>> sc = fl.load("paper-until").with_(horizon=7)
@@ -9,6 +10,9 @@ from __future__ import annotations
 import pandas as pd
 
 from . import api
+from .bench import harness
+from .bench.cross import cross as _cross
+from .bench.table import read
 from .scenario import Scenario, load
 
 
@@ -21,9 +25,10 @@ def solve(scenario, **kw) -> pd.DataFrame:
     return pd.DataFrame([api.solve(_scenario(scenario), **kw)])
 
 
-def compare(scenario, encodings=tuple(api.ENCODINGS), **kw) -> pd.DataFrame:
-    """One row per encoding; ``attrs['agree']`` and ``attrs['problems']`` say whether they agree."""
-    out = api.compare(_scenario(scenario), tuple(encodings), **kw)
+def compare(scenario, encodings=None, **kw) -> pd.DataFrame:
+    """One row per encoding (default: every registered one); ``attrs['agree']`` and
+    ``attrs['problems']`` say whether they agree."""
+    out = api.compare(_scenario(scenario), encodings, **kw)
     df = pd.DataFrame(out["rows"])
     df.attrs.update(agree=out["agree"], problems=out["problems"])
     return df
@@ -32,8 +37,7 @@ def compare(scenario, encodings=tuple(api.ENCODINGS), **kw) -> pd.DataFrame:
 def cross(scenario, random: int, seed: int, **kw) -> pd.DataFrame:
     """The random cross-check: one row per (formula, encoding); ``attrs['counts']`` and
     ``attrs['disagreements']`` as printed by ``footstep-ltl cross``."""
-    from .bench.cross import cross as run
-    res = run(_scenario(scenario), random, seed, quiet=kw.pop("quiet", True), **kw)
+    res = _cross(_scenario(scenario), random, seed, quiet=kw.pop("quiet", True), **kw)
     df = pd.DataFrame(res["rows"])
     df.attrs.update(counts=res["counts"], disagreements=res["disagreements"])
     return df
@@ -42,8 +46,6 @@ def cross(scenario, random: int, seed: int, **kw) -> pd.DataFrame:
 def run_suite(suite: str, out: str, repeat: int | None = None, time_limit: float | None = None,
               jobs: int = 1, cluster: str | None = None, resume: bool = False) -> pd.DataFrame:
     """Run a benchmark suite into the table ``out`` (appended row by row) and return the table."""
-    from .bench import harness
-    from .bench.table import read
     s = harness.load_suite(suite, repeat, time_limit)
     harness.run_runs(s.runs, out, jobs=jobs, cluster=cluster, resume=resume, quiet=True)
     return read(out)
@@ -59,5 +61,4 @@ def reach(scenario, region: str, within: int, minimal: bool = False, **kw) -> pd
 
 def read_table(path) -> pd.DataFrame:
     """A saved results table (plans and traces parsed back from JSON)."""
-    from .bench.table import read
     return read(path)

@@ -12,8 +12,11 @@ import math
 import re
 import sys
 
-from ..encodings.footstep import DEFAULT_FORMULATION
-from ..errors import InputError
+from . import api
+from .encodings.footstep import DEFAULT_FORMULATION
+from .encodings.levers import LEVERS
+from .errors import InputError
+from .solvers import DEFAULT_SOLVER, Status, parse_solver, usages
 
 EXIT_PROVEN, EXIT_UNPROVEN, EXIT_INPUT, EXIT_ERROR, EXIT_DISAGREE = 0, 1, 2, 3, 4
 
@@ -63,20 +66,25 @@ def _instance_args(p, many_encodings=False):
     p.add_argument("--horizon", type=_int_at_least("--horizon", 3), help="N, footsteps including the two fixed")
     p.add_argument("--goal", type=_goal, help="x,y,theta")
     if many_encodings:
-        p.add_argument("--encodings", default="direct,direct-tight,product,product-relaxed")
+        p.add_argument("--encodings", default=",".join(api.ENCODINGS), help="comma-separated encodings")
     else:
-        p.add_argument("--encoding", default="direct")
-    p.add_argument("--formulation", default=DEFAULT_FORMULATION,
-                   help=f"paper, tight, or tight plus levers (default {DEFAULT_FORMULATION})")
-    p.add_argument("--solver", default="scip", help="scip or cvxpy:NAME")
+        p.add_argument("--encoding", default="direct", help=f"one of {api.ENCODINGS.choices()}")
+    _formulation_arg(p)
+    p.add_argument("--solver", default=DEFAULT_SOLVER, help=usages())
     p.add_argument("--time-limit", type=_positive("--time-limit"), default=None, help="seconds per solve")
     p.add_argument("--semantics", default="ltlf", help="ltlf (finite traces, default) or stutter "
                    "(the last stance held forever: infinite-word LTL)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
 
 
+def _formulation_arg(p):
+    p.add_argument("--formulation", default=DEFAULT_FORMULATION,
+                   help=f"paper, tight, or tight+LEVER+... with levers {LEVERS.choices()} "
+                        f"(default {DEFAULT_FORMULATION})")
+
+
 def _load(args):
-    from ..scenario import load
+    from .scenario import load
     sc = load(args.scenario)
     return sc.with_(formula=args.formula, horizon=args.horizon, goal=args.goal)
 
@@ -97,16 +105,15 @@ def _fmt(v, spec=".6g"):
 
 
 def _exit_for(rows) -> int:
-    if any(r["status"] == "error" for r in rows):
+    statuses = [api.status_of(r) for r in rows]
+    if Status.ERROR in statuses:
         return EXIT_ERROR
-    if any(r["status"] in ("time_limit", "licence_limit") for r in rows):
+    if any(s.limited for s in statuses):
         return EXIT_UNPROVEN
     return EXIT_PROVEN
 
 
 def cmd_solve(args) -> int:
-    from .. import api
-    from ..solvers import parse_solver
     sc = _load(args)
     api.check_encoding(args.encoding)
     api.check_semantics(args.semantics)
@@ -132,7 +139,7 @@ def cmd_solve(args) -> int:
         if row.get("message"):
             print(row["message"])
     if args.plot and row.get("footsteps"):
-        from .plot import draw_plan
+        from .bench.plot import draw_plan
         draw_plan(sc, row["footsteps"], row.get("trace"), args.plot,
                   title=f"{sc.name}: {sc.formula} (cost {row['objective']:.4f})", feet=row.get("feet"))
     return _exit_for([row])
@@ -172,14 +179,8 @@ def print_table(rows, columns=COMPARE_COLUMNS, file=None):
 
 
 def cmd_compare(args) -> int:
-    from .. import api
-    from ..solvers import parse_solver
     sc = _load(args)
-    encs = [e.strip() for e in args.encodings.split(",") if e.strip()]
-    if not encs:
-        raise InputError("--encodings: give at least one encoding")
-    for e in encs:
-        api.check_encoding(e, "--encodings")
+    encs = _encoding_list(args.encodings)
     solver = parse_solver(args.solver)
     api.check_semantics(args.semantics)
     out = api.compare(sc, encs, args.formulation, solver, args.time_limit, semantics=args.semantics)
@@ -210,19 +211,16 @@ def _size(text: str):
 
 
 def _encoding_list(text: str):
-    from .. import api
     encs = [e.strip() for e in text.split(",") if e.strip()]
     if not encs:
         raise InputError("--encodings: give at least one encoding")
     for e in encs:
-        api.check_encoding(e, "--encodings")
+        api.check_encoding(e)
     return encs
 
 
 def cmd_cross(args) -> int:
-    from .. import api
-    from .cross import cross
-    from ..solvers import parse_solver
+    from .bench.cross import cross
     sc = _load(args)
     encs = _encoding_list(args.encodings)
     solver = parse_solver(args.solver)
@@ -247,17 +245,17 @@ def cmd_cross(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from . import harness
-    from .table import read, write_parquet
+    from .bench import harness
+    from .bench.table import read, write_parquet
     suite = harness.load_suite(args.suite, args.repeat, args.time_limit)
     if suite.kind == "cross":
         c = suite.cross
-        from .cross import cross
-        from ..scenario import load
+        from .bench.cross import cross
+        from .scenario import load
         sc = load(c["scenario"]).with_(horizon=c.get("horizon"))
         out = args.out or f"results/{suite.name}.csv"
         res = cross(sc, c.get("random", 100), c.get("seed", 1), tuple(c.get("size", [5, 15])),
-                    c.get("encodings", list(harness.DEFAULT_ENCODINGS)), DEFAULT_FORMULATION, "scip",
+                    c.get("encodings", list(api.ENCODINGS)), DEFAULT_FORMULATION, DEFAULT_SOLVER,
                     args.time_limit or c.get("time_limit"), out, quiet=args.quiet)
         cnt = res["counts"]
         print(f"{suite.name}: {cnt}; table {out}")
@@ -282,8 +280,6 @@ def cmd_bench(args) -> int:
 
 
 def cmd_reach(args) -> int:
-    from .. import api
-    from ..solvers import parse_solver
     sc = _load(args)
     api.check_encoding(args.encoding)
     res = api.reach(sc, args.region, args.within, args.min, args.encoding, args.formulation,
@@ -304,17 +300,17 @@ def cmd_reach(args) -> int:
         else:
             print(f"undecided within {K} footsteps: {last['status']} {last.get('message', '')}")
     if args.plot and last.get("footsteps"):
-        from .plot import draw_plan
+        from .bench.plot import draw_plan
         draw_plan(sc.with_(formula=last["formula"], horizon=len(last["footsteps"])), last["footsteps"],
                   last["trace"], args.plot, feet=last.get("feet"))
     if res["reachable"] is None:
-        return EXIT_ERROR if last["status"] == "error" else EXIT_UNPROVEN
+        return EXIT_ERROR if api.status_of(last) == Status.ERROR else EXIT_UNPROVEN
     return EXIT_PROVEN
 
 
 def cmd_figures(args) -> int:
     from pathlib import Path
-    from .figures import draw_all
+    from .bench.figures import draw_all
     if not Path(args.table).exists():
         raise InputError(f"{args.table}: no such table")
     ref = None
@@ -366,9 +362,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--region", required=True)
     r.add_argument("--within", type=_int_at_least("--within", 1), required=True, help="K, a footstep number (1-based)")
     r.add_argument("--min", action="store_true", help="search the smallest K up to --within")
-    r.add_argument("--encoding", default="direct-tight")
-    r.add_argument("--formulation", default=DEFAULT_FORMULATION)
-    r.add_argument("--solver", default="scip")
+    r.add_argument("--encoding", default="direct-tight", help=f"one of {api.ENCODINGS.choices()}")
+    _formulation_arg(r)
+    r.add_argument("--solver", default=DEFAULT_SOLVER, help=usages())
     r.add_argument("--time-limit", type=_positive("--time-limit"))
     r.add_argument("--json", action="store_true")
     r.add_argument("--plot", help="draw the witness plan to FILE.png")
@@ -383,15 +379,26 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _flag_message(exc: InputError, parser, args) -> str:
+    """The error with the flag of the command that passed the bad value (``param`` ``encoding``
+    is ``--encoding``, or ``--encodings`` where the command takes a list)."""
+    if exc.param is None:
+        return exc.message
+    sub = parser._subparsers._group_actions[0].choices.get(getattr(args, "command", None))
+    flags = {a.dest: a.option_strings[0] for a in (sub._actions if sub else []) if a.option_strings}
+    flag = flags.get(exc.param) or flags.get(exc.param + "s")
+    return f"{flag}: {exc.message}" if flag else str(exc)
+
+
 def main(argv=None) -> int:
+    parser, args = build_parser(), None
     try:
-        parser = build_parser()
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
             raise InputError("give a command: " + ", ".join(parser._subparsers._group_actions[0].choices))
         return args.func(args)
     except InputError as exc:
-        print(f"footstep-ltl: error: {exc}", file=sys.stderr)
+        print(f"footstep-ltl: error: {_flag_message(exc, parser, args)}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print("footstep-ltl: interrupted", file=sys.stderr)

@@ -1,0 +1,35 @@
+"""A benchmark run: one solve of one instance, as the harness executes it and the tables key it."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+
+@dataclass
+class Run:
+    """One (case, encoding, formulation, solver, repeat) of a suite or a cross-check.
+
+    ``scenario_data`` is the instance in the scenario file format (so that processes and Dask
+    workers rebuild it without files); ``settings`` are solver settings in the suites' dialect
+    (SCIP parameters), given to backends that accept it."""
+
+    suite: str
+    case: str
+    encoding: str
+    formulation: str
+    repeat: int
+    solver: str
+    scenario_data: dict
+    time_limit: float | None = None
+    settings: dict = field(default_factory=dict)
+    floor: bool = False
+    semantics: str = "ltlf"
+    seed: int | None = None
+    #: how it was run: local processes (an int), or "dask:ADDRESS"
+    jobs: int | str = 1
+
+    #: the columns that identify a run in a table (for --resume)
+    KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "repeat")
+
+    def key(self) -> tuple[str, ...]:
+        return tuple(str(getattr(self, k)) for k in self.KEY)

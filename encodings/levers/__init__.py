@@ -1,0 +1,46 @@
+"""Levers: exact additions to the ``tight`` footstep formulation, one file each.
+
+A lever is named in a formulation string (``tight+theta+mc``). It is a subclass of
+:class:`~footstep_ltl.encodings.levers.base.Lever` in its own module of this package,
+registered with ``@LEVERS.register``; the package imports every module in it, so a new file
+is all it takes (``parse_formulation``, ``--formulation``'s help and the tests read the
+registry). A lever must be exact: it may cut off no feasible plan and change no optimum.
+
+``footstep.build`` makes one instance of each lever named in the formulation, puts them in
+``fm.levers`` (in registry order, whatever order the string names them in: a formulation's
+model does not depend on its spelling), and calls their hooks at named points. Every hook
+has a no-op default, so a lever overrides only what it needs:
+
+``theta_range(fm, k, lo, hi) -> (lo, hi) | None``
+    While the variables are made, for every footstep k >= 2: the range [lo, hi] of theta_k
+    (first the scripts' [-pi/2, pi], then what earlier levers returned). Return a narrower
+    range, or None to keep it. Once a lever returns a range, s_k and c_k get the bounds of the
+    piecewise-linear sin and cos over it, and segments outside it are fixed to 0.
+``prune(fm, k, region) -> bool``
+    While the region rows are made, for every footstep k >= 2 and region: True fixes
+    H[region, k] = 0 (the region's rows are then not written).
+``sincos(fm, k, segments, S, value, name)``
+    After the one-hot row of footstep k's sin segments (``name`` "S", ``value`` s_k) and again
+    of its cos segments ("C", c_k), for k >= 2; ``segments`` are (lo, hi, g, h) and ``S`` the
+    segment binaries. Add the rows that tie theta_k, the value and the binaries. A lever whose
+    class sets ``replaces_segment_rows = True`` takes the place of the big-M segment rows,
+    which are then not written.
+``add_rows(fm)``
+    After the build step named by the class attribute ``rows_after``, one of ``variables``,
+    ``regions``, ``sincos``, ``stance``, ``turning``, ``contact``, ``reachability``, ``cost``
+    (the default: the last, when the base model is complete). Add any rows or variables.
+
+Every hook gets the :class:`~footstep_ltl.encodings.footstep.FootstepModel` ``fm``: its
+``model`` (a :class:`~footstep_ltl.encodings.model.Model`: ``add_var``, ``le``, ``ge``, ``eq``,
+``add_quad``, ``lb``/``ub``, ``var_index``) and its variable handles, affine expressions
+indexed by footstep: ``x``, ``y``, ``theta``, ``s``, ``c`` (lists), ``H`` (region name ->
+list), ``S``, ``C`` (per footstep, a list over segments; complete from step ``sincos`` on),
+``LL``, ``RL`` (contact ordering only), ``scenario``, ``N``, ``fixed`` (the two fixed
+footsteps) and helpers ``implies_le``, ``quad_implies``.
+"""
+from ...registry import discover
+from .base import LEVERS, Lever
+
+discover(__name__, __path__)
+
+__all__ = ["LEVERS", "Lever"]

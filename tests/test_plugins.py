@@ -1,0 +1,211 @@
+"""A variant is one file: an encoding, a backend, a lever and a suite generator dropped into
+a copy of the installed package are picked up by every command, with no other file changed."""
+import importlib
+import json
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import sys
+import textwrap
+
+import footstep_ltl
+from footstep_ltl.encodings.footstep import STEPS, parse_formulation
+from footstep_ltl.encodings.levers import LEVERS
+from footstep_ltl.registry import Registry
+from footstep_ltl.solvers import Status
+
+QUAD = Path(__file__).parent / "data" / "quad.toml"
+
+PLUGINS = {
+    "encodings/direct_tighter.py": '''
+        from .base import ENCODINGS
+        from .direct_tight import DirectTightEncoding
+
+
+        @ENCODINGS.register
+        class DirectTighter(DirectTightEncoding):
+            name = "direct-tighter"
+    ''',
+    "solvers/scip_echo.py": '''
+        from .base import SOLVERS
+        from .scip import ScipBackend
+
+
+        @SOLVERS.register
+        class ScipEcho(ScipBackend):
+            """SCIP, saying which settings it got (it accepts the suites' SCIP dialect)."""
+            name = "scip-echo"
+            usage = "scip-echo"
+
+            def solve(self, model, time_limit=None, relax=False, settings=None, initial=None):
+                res = super().solve(model, time_limit, relax, settings, initial)
+                res.message = "settings " + ",".join(sorted(settings or {}))
+                return res
+    ''',
+    "encodings/levers/again.py": '''
+        from ..model import sum_exprs
+        from .base import LEVERS, Lever
+
+
+        @LEVERS.register
+        class Again(Lever):
+            name = "again"
+            description = "the one-hot sin rows once more, as <= 1"
+
+            def add_rows(self, fm):
+                for k in range(fm.N):
+                    fm.model.le(sum_exprs(fm.S[k]), 1.0, f"again[{k}]")
+    ''',
+    "bench/generators/stones_again.py": '''
+        from .base import GENERATORS
+        from .stones import Stones
+
+
+        @GENERATORS.register
+        class StonesAgain(Stones):
+            name = "stones-again"
+    ''',
+}
+
+SUITE = f'''
+name = "plug"
+solvers = ["scip-echo"]
+time_limit = 60.0
+settings = {{ "limits/gap" = 1e-6 }}
+
+[[cases]]
+name = "quad"
+scenario = "{QUAD}"
+formula = "F R4"
+horizon = 5
+
+[[cases]]
+generator = "stones-again"
+encodings = ["direct-tighter"]
+regions = [3]
+horizons = [5]
+size = 1
+'''
+
+DRIVER = f'''
+import contextlib, io, json, sys
+import footstep_ltl
+from footstep_ltl.cli import main
+from footstep_ltl.encodings.footstep import build
+from footstep_ltl import load
+
+def run(*argv):
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        try:
+            code = main(list(argv))
+        except SystemExit as exc:  # --help
+            code = exc.code
+    return {{"code": code, "out": out.getvalue()}}
+
+sc = load("{QUAD}").with_(horizon=5)
+res = {{
+    "package": footstep_ltl.__file__,
+    "compare": run("compare", "{QUAD}", "--horizon", "5", "--formula", "F R4", "--json"),
+    "solve": run("solve", "{QUAD}", "--horizon", "5", "--encoding", "direct-tighter",
+                 "--formulation", "tight+again", "--solver", "scip-echo", "--json"),
+    "help": run("solve", "--help"),
+    "bench": run("bench", "plug.toml", "--out", "plug.csv", "--quiet"),
+    "cross": run("cross", "{QUAD}", "--random", "1", "--seed", "3", "--horizon", "5", "--size", "3:5",
+                 "--out", "cross.csv", "--quiet"),
+    "figures": run("figures", "plug.csv", "--out", "fig"),
+    "rows": [build(sc, f).model.constraints for f in ("tight", "tight+again")],
+}}
+json.dump(res, open("result.json", "w"))
+'''
+
+
+def _copy_package(dest: Path) -> Path:
+    """The installed package assembled under ``dest`` (its subpackages may live elsewhere)."""
+    skip = shutil.ignore_patterns("__pycache__")
+    root = dest / "footstep_ltl"
+    shutil.copytree(Path(footstep_ltl.__file__).parent, root, ignore=skip)
+    for sub in ("encodings", "automata", "solvers", "bench"):
+        src = Path(importlib.import_module(f"footstep_ltl.{sub}").__file__).parent
+        if not (root / sub).exists():
+            shutil.copytree(src, root / sub, ignore=skip)
+    return root
+
+
+def test_one_new_file_per_variant_reaches_every_command(tmp_path):
+    site = tmp_path / "site"
+    root = _copy_package(site)
+    for rel, text in PLUGINS.items():
+        (root / rel).write_text(textwrap.dedent(text))
+    (tmp_path / "plug.toml").write_text(SUITE)
+    (tmp_path / "driver.py").write_text(DRIVER)
+    env = dict(os.environ, PYTHONPATH=str(site))
+    proc = subprocess.run([sys.executable, "driver.py"], cwd=tmp_path, env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    res = json.loads((tmp_path / "result.json").read_text())
+    assert res["package"].startswith(str(site))
+
+    # compare: the new encoding is one of the defaults, and agrees
+    cmp = json.loads(res["compare"]["out"])
+    assert res["compare"]["code"] == 0 and cmp["agree"]
+    assert [r["encoding"] for r in cmp["rows"]] == ["direct", "direct-tight", "direct-tighter",
+                                                    "product", "product-relaxed"]
+    # solve: the new encoding, lever and backend together; the lever's rows are in the model
+    row = json.loads(res["solve"]["out"])
+    assert res["solve"]["code"] == 0 and row["status"] == "optimal" and row["trace_ok"]
+    assert row["formulation"] == "tight+again" and row["solver"] == "scip-echo"
+    assert res["rows"][1] == res["rows"][0] + 5
+    assert "again" in res["help"]["out"] and "scip-echo" in res["help"]["out"]
+    # bench: default encodings include the new one, the suite's settings reach the new backend,
+    # and the new generator makes its case
+    from footstep_ltl.bench.table import read
+    assert res["bench"]["code"] == 0, res["bench"]
+    df = read(tmp_path / "plug.csv")
+    quad = df[df["case"] == "quad"]
+    assert list(quad["encoding"]) == ["direct", "direct-tight", "direct-tighter", "product", "product-relaxed"]
+    assert set(df["solver"]) == {"scip-echo"} and set(df["message"]) == {"settings limits/gap"}
+    assert list(df[df["case"] != "quad"]["case"]) == ["eventually-sequence-1-stones3-N5"]
+    # cross: every default encoding, the new one included
+    cross = read(tmp_path / "cross.csv")
+    assert res["cross"]["code"] == 0 and "direct-tighter" in set(cross["encoding"]) and len(cross) == 5
+    # figures: drawn from the table, with the new encoding in the summary
+    assert res["figures"]["code"] == 0
+    assert "| quad | direct-tighter |" in (tmp_path / "fig" / "summary.md").read_text()
+
+
+def test_registries_refuse_a_second_class_under_one_name():
+    reg = Registry("thing")
+
+    class A:
+        name = "a"
+
+    class B:
+        name = "a"
+
+    reg.register(A)
+    reg.register(A)  # the same class again (a module imported twice) is fine
+    try:
+        reg.register(B)
+    except TypeError as exc:
+        assert "two things named 'a'" in str(exc)
+    else:  # pragma: no cover
+        raise AssertionError("a second class under one name was accepted")
+
+
+def test_every_lever_is_described_and_placed_at_a_step():
+    assert list(LEVERS) == ["adj", "mc", "prune", "theta"]
+    for name, cls in LEVERS.items():
+        assert cls.name == name and cls.description and "\n" not in cls.description
+        assert cls.rows_after in STEPS
+        assert parse_formulation(f"tight+{name}") == ("tight", frozenset({name}))
+
+
+def test_status_is_typed_and_writes_its_value():
+    assert Status("optimal") is Status.OPTIMAL and Status.OPTIMAL == "optimal"
+    assert json.dumps({"s": Status.TIME_LIMIT}) == '{"s": "time_limit"}' and f"{Status.ERROR}" == "error"
+    assert [s.value for s in Status if s.proven] == ["optimal", "infeasible"]
+    assert [s.value for s in Status if s.limited] == ["time_limit", "licence_limit"]
+    assert [s.value for s in Status if s.has_plan] == ["optimal"]
+    assert [s.value for s in Status if not s.answered] == ["licence_limit"]
