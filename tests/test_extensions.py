@@ -9,10 +9,11 @@ import pytest
 import spot
 
 from footstep_ltl import api, load
+from footstep_ltl import formula as fl
 from footstep_ltl.bench import cross as cross_mod
 from footstep_ltl.cli import main
 from footstep_ltl.scenario import from_dict, scenario_dir
-from footstep_ltl.verify import check_geometry, check_trace
+from footstep_ltl.verify import check_geometry, check_trace, spot_accepts
 
 DATA = Path(__file__).parent / "data"
 ALL = tuple(api.ENCODINGS)
@@ -113,7 +114,12 @@ def test_reach_finds_the_smallest_K_and_proves_the_one_before(quad):
     res = api.reach(quad, "R4", 6, minimal=True)
     assert res["reachable"] is True
     K = res["within"]
-    assert K >= 3 and res["rows"][-1]["trace"][K - 1] == "R4" or "R4" in res["rows"][-1]["trace"][:K]
+    assert K >= 3  # both fixed footsteps are in R1
+    # every smaller K was tried and proven unreachable, and the witness reaches R4 at footstep K
+    # first (an earlier arrival, then stepping in place, would make K - 1 reachable)
+    assert [r["within"] for r in res["rows"]] == list(range(1, K + 1))
+    assert [r["status"] for r in res["rows"]] == ["infeasible"] * (K - 1) + ["optimal"]
+    assert res["rows"][-1]["trace"].index("R4") == K - 1
     before = api.reach(quad, "R4", K - 1)
     assert before["reachable"] is False and before["rows"][-1]["status"] == "infeasible"
 
@@ -149,13 +155,21 @@ def test_semantics_differ_where_they_should(quad, formula, ltlf, stutter):
 
 
 def test_stutter_evaluator_agrees_with_spot_on_lasso_words():
+    """The recursive evaluator and Spot's own acceptance of the lasso word give the same verdict
+    (Spot runs without a time limit here: a timeout cannot pass for agreement)."""
     props = ["a", "b"]
     words = [list(w) for n in range(1, 4) for w in itertools.product(props, repeat=n)]
     gen = spot.randltl(props, 40, seed=5, tree_size=(4, 12), simplify=0)
+    verdicts = set()
     for f in gen:
         for w in words:
-            ok, errors = check_trace(f, w, props, semantics="stutter")
-            assert not any("disagree" in e for e in errors), (str(f), w, errors)
+            ev = fl.holds(f, w, semantics="stutter")
+            assert spot_accepts(f, fl.word(w, None, [(p,) for p in props]), [(p,) for p in props],
+                                "stutter", time_limit=None) == ev, (str(f), w)
+            verdicts.add(ev)
+    assert verdicts == {True, False}
+    ok, errors = check_trace(spot.formula("G F a"), ["b", "a"], props, semantics="stutter")
+    assert ok and not errors
 
 
 def test_cross_under_stutter_semantics(quad):

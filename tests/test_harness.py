@@ -1,8 +1,11 @@
 """Benchmark harness: suites, resume after an interruption, Dask, cross-check, figures."""
+import os
 from pathlib import Path
+import platform
 
 import pandas as pd
 import pytest
+import spot
 
 from footstep_ltl import api
 from footstep_ltl.bench import cross as cross_mod
@@ -10,6 +13,8 @@ from footstep_ltl.bench import harness
 from footstep_ltl.cli import main
 from footstep_ltl.bench.table import read
 from footstep_ltl.encodings.base import Encoding
+from footstep_ltl.scenario import from_dict
+from footstep_ltl.solvers import scip
 
 DATA = Path(__file__).parent / "data"
 
@@ -39,14 +44,31 @@ def test_suite_expands_cases_and_writes_rows(tmp_path):
     suite = harness.load_suite(str(_suite(tmp_path)))
     assert len(suite.runs) == 3 * 2
     out = tmp_path / "t.csv"
+    before = pd.Timestamp.now(tz="UTC")
     rows = harness.run_runs(suite.runs, out, quiet=True)
     df = read(out)
     assert len(df) == len(rows) == 6
-    for col in ("suite", "case", "repeat", "seed", "solver_name", "solver_version", "spot_version",
-                "python_version", "machine", "time_limit", "threads", "start_time", "jobs",
-                "encoding_binaries", "translate_seconds", "build_seconds", "solve_seconds", "trace_ok"):
-        assert col in df.columns, col
-    assert set(df["case"]) == {"quad-N5", "quad-N6", "until"}
+    # where and how each row was measured, with the values of this run
+    assert (df["suite"] == "tiny").all() and (df["repeat"] == 0).all() and df["seed"].isna().all()
+    assert (df["solver_name"] == "scip").all() and (df["solver"] == "scip").all()
+    assert (df["solver_version"] == scip.version()).all() and scip.version().startswith("SCIP ")
+    assert (df["spot_version"].astype(str) == spot.version()).all()  # "2.13" reads back as a number
+    assert (df["python_version"] == platform.python_version()).all()
+    assert df["machine"].str.endswith(f"({os.cpu_count()} cores)").all() and (df["cores"] == os.cpu_count()).all()
+    assert (df["time_limit"] == 60.0).all() and (df["threads"] == 1).all() and (df["jobs"] == 1).all()
+    started = pd.to_datetime(df["start_time"], utc=True)
+    assert started.between(before - pd.Timedelta(seconds=1), pd.Timestamp.now(tz="UTC")).all()
+    assert (df["settings"] == "{}").all() and (df["semantics"] == "ltlf").all()
+    # the figures of compare: sizes as the encodings predict, times measured, plans verified
+    for r in rows:
+        inst = api.build(from_dict(r["scenario_data"], r["case"]), r["encoding"])
+        assert r["binaries"] == inst.model.binaries and r["constraints"] == inst.model.constraints
+    assert (df["encoding_binaries"] == 0).all()  # both encodings add no binaries
+    assert (df.loc[df["encoding"] == "direct-tight", "translate_seconds"] == 0).all()
+    assert (df.loc[df["encoding"] == "product-relaxed", "translate_seconds"] > 0).all()
+    assert (df["build_seconds"] > 0).all() and (df["solve_seconds"] >= 0).all() and df["solve_seconds"].sum() > 0
+    assert set(df["status"]) == {"optimal"} and df["trace_ok"].all() and df["plan_ok"].all()
+    assert list(df["case"]) == ["quad-N5"] * 2 + ["quad-N6"] * 2 + ["until"] * 2
     assert df["trace"].map(len).min() >= 5          # plans are stored for the figures
     assert not harness.group_agreement(df.to_dict("records"))
 
