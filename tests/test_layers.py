@@ -1,0 +1,155 @@
+"""The package's shape: imports go one way through the layers, with no cycle; the footstep
+model builder is short functions; library errors name parameters, not flags; the README and
+the code cite nothing a user cloning the repository does not have."""
+import ast
+from graphlib import CycleError, TopologicalSorter
+from pathlib import Path
+import re
+
+import footstep_ltl
+from footstep_ltl.bench.harness import suite_dir
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = Path(footstep_ltl.__file__).parent
+
+#: layer -> the layers it may import from (itself included)
+ALLOWED = {
+    "core": {"core"},
+    "encodings": {"core", "encodings"},
+    "automata": {"core", "encodings", "automata"},
+    "solvers": {"core", "solvers"},
+    "api": {"core", "encodings", "automata", "solvers", "api"},
+    "bench": {"core", "encodings", "automata", "solvers", "api", "bench"},
+    "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
+}
+CORE = {"errors", "registry", "timelimit", "formula", "scenario"}
+API = {"api", "verify"}
+TOP = {"cli", "dataframes"}
+
+
+def modules() -> dict[str, Path]:
+    """Every module of the installed package, by dotted name (packages by their __init__)."""
+    import importlib
+    out = {}
+    for sub in ("", "encodings", "automata", "solvers", "bench"):
+        pkg = importlib.import_module("footstep_ltl" + (f".{sub}" if sub else ""))
+        base = Path(pkg.__file__).parent
+        for path in sorted(base.rglob("*.py")):
+            rel = path.relative_to(base).with_suffix("").parts
+            if rel[-1] == "__init__":
+                rel = rel[:-1]
+            if sub == "" and rel and rel[0] in ("encodings", "automata", "solvers", "bench"):
+                continue  # a non-editable install nests them; they are listed under their own name
+            name = ".".join(("footstep_ltl",) + ((sub,) if sub else ()) + rel)
+            out[name] = path
+    return out
+
+
+def layer(name: str) -> str:
+    parts = name.split(".")
+    if len(parts) == 1:
+        return "top"  # the package's facade
+    if parts[1] in ("encodings", "automata", "solvers", "bench"):
+        return parts[1]
+    if parts[1] in CORE:
+        return "core"
+    if parts[1] in API:
+        return "api"
+    assert parts[1] in TOP, f"{name}: give the module a layer in test_layers.py"
+    return "top"
+
+
+def imports(name: str, path: Path, known: set[str]) -> set[str]:
+    """The package modules ``name`` imports (``from pkg import mod`` counts as ``pkg.mod``)."""
+    is_pkg = path.name == "__init__.py"
+    here = name.split(".") if is_pkg else name.split(".")[:-1]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = ".".join(here[:len(here) - node.level + 1]) if node.level else ""
+            mod = ".".join(p for p in (base, node.module or "") if p)
+            targets = [f"{mod}.{a.name}" if f"{mod}.{a.name}" in known else mod for a in node.names]
+        else:
+            continue
+        out |= {t for t in targets if t in known and t != name}
+    return out
+
+
+def graph() -> dict[str, set[str]]:
+    mods = modules()
+    return {n: imports(n, p, set(mods)) for n, p in mods.items()}
+
+
+def test_every_import_goes_down_the_layers():
+    bad = [f"{a} ({layer(a)}) imports {b} ({layer(b)})" for a, deps in graph().items() for b in deps
+           if layer(b) not in ALLOWED[layer(a)]]
+    assert not bad, "\n".join(bad)
+
+
+def test_no_import_cycle():
+    try:
+        tuple(TopologicalSorter(graph()).static_order())
+    except CycleError as exc:  # pragma: no cover - the failure message
+        raise AssertionError(f"import cycle: {' -> '.join(exc.args[1])}") from None
+
+
+def test_the_graph_sees_the_known_edges():
+    g = graph()
+    assert "footstep_ltl.api" in g["footstep_ltl.cli"]
+    assert "footstep_ltl.encodings.base" in g["footstep_ltl.automata.product"]
+    assert "footstep_ltl.encodings.levers.base" in g["footstep_ltl.encodings.levers.theta"]
+    assert "footstep_ltl.bench.harness" in g["footstep_ltl.dataframes"]
+
+
+def test_nothing_below_the_harness_looks_into_it():
+    for name, path in modules().items():
+        if layer(name) in ("core", "encodings", "automata", "solvers", "api"):
+            assert "footstep_ltl.bench" not in path.read_text(), name
+
+
+def test_library_errors_name_no_flag():
+    flag = re.compile(r"--[a-z]")
+    for name, path in modules().items():
+        if name == "footstep_ltl.cli":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "InputError":
+                texts = [c.value for a in node.args for c in ast.walk(a)
+                         if isinstance(c, ast.Constant) and isinstance(c.value, str)]
+                assert not any(flag.search(t) for t in texts), f"{name}:{node.lineno}: {texts}"
+
+
+def test_the_footstep_builder_is_short_functions():
+    long = []
+    mods = modules()
+    for name in [n for n in mods if n == "footstep_ltl.encodings.footstep"
+                 or n.startswith("footstep_ltl.encodings.levers") or n == "footstep_ltl.scenario"]:
+        for node in ast.walk(ast.parse(mods[name].read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                if node.end_lineno - node.lineno + 1 > 60:
+                    long.append(f"{name}.{node.name}: {node.end_lineno - node.lineno + 1} lines")
+    assert not long, long
+    steps = [n for n in ast.walk(ast.parse(mods["footstep_ltl.encodings.footstep"].read_text()))
+             if isinstance(n, ast.FunctionDef) and n.name.startswith("add_")]
+    assert len(steps) == 8 and all(ast.get_docstring(s) for s in steps)
+
+
+def test_readme_links_stay_in_the_repository():
+    text = (ROOT / "README.md").read_text()
+    links = re.findall(r"\]\(([^)\s]+)\)", text)
+    assert links, "the README's figures are links"
+    for target in links:
+        assert "://" not in target and not target.startswith(("/", "..")), target
+        assert (ROOT / target.split("#")[0]).exists(), target
+
+
+def test_no_reference_to_notes_or_issues():
+    """Nothing cites the project's private notes, its issues or its closing notes."""
+    private = re.compile(r"\.\./shared|shared/reference|measurements\.md|spot-notes|paper-scenarios\.md"
+                         r"|\bissues? \d|closing note|done-when", re.I)
+    files = [ROOT / "README.md"] + list(modules().values()) + sorted((PACKAGE / "scenarios").glob("*.toml"))
+    files += sorted(suite_dir().glob("*.toml"))
+    hits = [f"{p.name}: {m.group(0)}" for p in files for m in private.finditer(p.read_text())]
+    assert not hits, hits
