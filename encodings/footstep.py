@@ -148,8 +148,8 @@ class FootstepModel:
 
 # ---- the build steps, in order ----------------------------------------------------------
 def add_variables(fm: FootstepModel) -> None:
-    """x_k, y_k, theta_k, s_k, c_k: x_k, y_k in the map's box, theta_k in [-pi/2, pi] or a
-    lever's range, s_k, c_k in [-1, 1] or their range there; k < 2 fixed (paper: all >= -5)."""
+    """(x_k, y_k) in the map's box, theta_k in [-pi/2, pi], s_k, c_k in [-1, 1]; k < 2 fixed.
+    Levers may narrow theta's range (s and c follow); paper: every variable >= -5 only."""
     sc, m = fm.scenario, fm.model
     box = sc.bounds_box()
     for k in range(sc.horizon):
@@ -167,6 +167,7 @@ def add_variables(fm: FootstepModel) -> None:
 
 
 def _free_pose(fm: FootstepModel, k: int, box) -> None:
+    """Footstep k's variables, k >= 2 (tight), with the levers' range for theta_k."""
     m = fm.model
     xmin, xmax, ymin, ymax = box
     fm.x.append(m.add_var(f"x[{k}]", "C", xmin, xmax, "footstep"))
@@ -184,8 +185,8 @@ def _free_pose(fm: FootstepModel, k: int, box) -> None:
 
 
 def add_regions(fm: FootstepModel) -> None:
-    """sum_r H[r, k] = 1;  H[r, k] = 1 => A_r (x_k, y_k) <= b_r  (paper: and -pi/2 <= theta_k
-    <= pi), each row  a (x_k, y_k) - b <= M (1 - H[r, k])."""
+    """sum_r H[r, k] = 1;  a_i (x_k, y_k) - b_i <= M (1 - H[r, k]) for each edge i of region r.
+    Paper: also -pi/2 <= theta_k <= pi per region; levers may fix H[r, k] = 0 instead."""
     sc, m = fm.scenario, fm.model
     for r in sc.regions:
         fm.H[r.name] = [m.binary(f"H[{r.name},{k}]", "H") for k in range(fm.N)]
@@ -213,8 +214,8 @@ def _region_rows(fm: FootstepModel, r, k: int) -> None:
 
 
 def add_sincos(fm: FootstepModel) -> None:
-    """sum_l S[l, k] = 1;  S[l, k] = 1 => lo_l <= theta_k <= hi_l, s_k = g_l theta_k + h_l
-    (four big-M rows per segment, unless a lever replaces them); the same for C and c_k."""
+    """sum_l S[l, k] = 1;  S[l, k] = 1 => lo_l <= theta_k <= hi_l, s_k = g_l theta_k + h_l.
+    Four big-M rows per segment, unless a lever replaces them; the same for C and c_k."""
     m = fm.model
     replaced = any(lever.replaces_segment_rows for lever in fm.levers)
     for k in range(fm.N):
@@ -249,8 +250,8 @@ def _segment(fm: FootstepModel, k: int, l: int, seg, value: Expr, nm: str, repla
 
 
 def add_fixed_stance(fm: FootstepModel) -> None:
-    """paper: x_k, y_k, theta_k, s_k, c_k = the start pose and its sin, cos, for k = 0, 1, as
-    rows, as the scripts do (tight: as bounds, in ``variables``)."""
+    """(x_k, y_k, theta_k, s_k, c_k) = (start pose, sin, cos) for k = 0, 1, as rows (paper).
+    As the scripts do; tight has them as bounds, in ``variables``."""
     if fm.tight:
         return
     m = fm.model
@@ -263,8 +264,8 @@ def add_fixed_stance(fm: FootstepModel) -> None:
 
 
 def add_turning(fm: FootstepModel) -> None:
-    """-max_turn <= theta_k - theta_{k-1} <= max_turn, k >= 1 (tight: dropped where the
-    bounds already imply it)."""
+    """-max_turn <= theta_k - theta_{k-1} <= max_turn for k >= 1.
+    Tight: dropped where the bounds already imply it."""
     sc, m = fm.scenario, fm.model
     for k in range(1, fm.N):
         d = fm.theta[k] - fm.theta[k - 1]
@@ -275,8 +276,8 @@ def add_turning(fm: FootstepModel) -> None:
 
 
 def add_contact_ordering(fm: FootstepModel) -> None:
-    """With contact ordering, LL[k] + RL[k] = 1 for k >= 2; with the paper's rows also
-    RL[k] >= 1 - M (1 - LL[k-1]) and LL[k] >= 1 - M (1 - RL[k-1]) (M = 1000, tight: 1)."""
+    """LL[k] + RL[k] = 1;  RL[k] >= 1 - M (1 - LL[k-1]),  LL[k] >= 1 - M (1 - RL[k-1]), k >= 2.
+    Only under contact ordering; the alternation rows only for ``true`` (M = 1000, tight: 1)."""
     sc, m = fm.scenario, fm.model
     if not sc.contact_ordering:
         return
@@ -294,9 +295,9 @@ def add_contact_ordering(fm: FootstepModel) -> None:
 
 
 def add_reachability(fm: FootstepModel) -> None:
-    """||(x_k, y_k) - (x_{k-1}, y_{k-1}) - Rot(c_{k-1}, s_{k-1}) p_i||^2 <= r_i^2 for k >= 2, for
-    the scenario's circles and, relaxed by big-M off the region, a region's own circles; under
-    contact ordering each foot's circles are relaxed by big-M when the other foot steps."""
+    """||(x_k, y_k) - (x_{k-1}, y_{k-1}) - Rot(c_{k-1}, s_{k-1}) p_i||^2 <= r_i^2 for k >= 2.
+    The scenario's circles, and a region's own ones relaxed by big-M off it; under contact
+    ordering each foot's circles are relaxed by big-M when the other foot steps."""
     sc, m = fm.scenario, fm.model
     for k in range(2, fm.N):
         feet = [foot(k)] if not sc.contact_ordering else ["left", "right"]
@@ -317,8 +318,8 @@ def _circle_rows(fm: FootstepModel, offsets, radii, k: int, which: str, zs: list
 
 
 def add_cost(fm: FootstepModel) -> None:
-    """minimise sum of w (f_{N-1} - g)_d^2 + sum_k w' (f_k - f_{k-1})_d^2 through epigraphs
-    w e^2 <= t: one t per squared term (tight), or one t for the whole sum (paper)."""
+    """min sum_d Q_d (f_{N-1} - g)_d^2 + sum_{k,d} R_d (f_k - f_{k-1})_d^2, as epigraphs w e^2 <= t.
+    One t per squared term (tight), or one t for the whole sum (paper)."""
     sc, m = fm.scenario, fm.model
     terms: list[tuple[float, Expr, str]] = []
     last = fm.N - 1
