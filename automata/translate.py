@@ -5,7 +5,10 @@ Python; this takes the route Spot documents for LTLf on its command line (``ltlf
 --from-ltlf``, then ``autfilt --to-finite``): ``from_ltlf`` with a private alive
 proposition (a user proposition named ``alive`` would be removed), ``translate(..., 'buchi',
 'deterministic', 'sbacc')``, ``to_finite`` (the tests check minimality and agreement with
-the evaluator of ``formula.holds``). The formula is conjoined with G(the letter is valid)
+the evaluator of ``formula.holds``). Spot's determinism is a preference: when its automaton
+is nondeterministic over the letters (``G(R4 -> F(R5 & F R6))`` with the one-letter
+constraint is one case), the tabulated automaton is determinised by the subset construction
+and minimised (Moore) here. The formula is conjoined with G(the letter is valid)
 before translating, then each state's successor is tabulated for every valid letter (one
 region proposition true, and one foot when the formula mentions feet; the others false) and
 states that are unreachable or cannot reach acceptance are dropped.
@@ -155,14 +158,65 @@ def _translate_now(text: str, letters: tuple[Letter, ...], semantics: str = "ltl
     fin = spot.to_finite(aut, ALIVE)
     n = fin.num_states()
     tab = _tabulate(fin, letters)
-    multi = [k for k, v in tab.items() if len(set(v)) > 1]
-    if multi:  # Spot was asked for a deterministic automaton; never pick a successor silently
-        raise RuntimeError(f"Spot's automaton for {short(text)} is not deterministic on {multi[0]}")
-    table = {k: v[0] for k, v in tab.items()}
     accepting = {s for s in range(n) if fin.state_is_accepting(s)}
     init = fin.get_init_state_number()
+    if any(len(set(v)) > 1 for v in tab.values()):
+        # Spot's preference for determinism is no guarantee (the one-letter constraint can
+        # defeat it): determinise the finite automaton over the letters and minimise it
+        init, accepting, table = minimise(*determinise(init, accepting, tab, letters), letters)
+    else:
+        table = {k: v[0] for k, v in tab.items()}
     secs = time.process_time() - t0
     return _trim(letters, init, n, accepting, table, secs, n, text)
+
+
+def determinise(init, accepting, tab, letters):
+    """Subset construction on a tabulated finite automaton: (init, accepting, table) of the
+    DFA whose states are the reachable non-empty subsets (numbered from 0, init first)."""
+    order, index, table = [frozenset([init])], {frozenset([init]): 0}, {}
+    for S in order:  # the list grows as new subsets are found
+        for a in letters:
+            T = frozenset(t for s in S for t in tab.get((s, a), ()))
+            if T:
+                table[(index[S], a)] = index.setdefault(T, len(order))
+                if len(order) < len(index):
+                    order.append(T)
+    return 0, {i for i, S in enumerate(order) if S & set(accepting)}, table
+
+
+def minimise(init, accepting, table, letters):
+    """Moore's partition refinement on a DFA without the states that cannot reach acceptance
+    (a missing transition goes to the rejecting sink): (init, accepting, table) of the
+    minimal one, a block numbered by its smallest state."""
+    live = _coreachable(accepting, table)
+    table = {k: t for k, t in table.items() if k[0] in live and t in live}
+    block = {q: q in accepting for q in live}
+    while True:
+        sig = {q: (block[q],) + tuple(block.get(table.get((q, a))) for a in letters) for q in live}
+        first = {}
+        for q in sorted(live):
+            first.setdefault(sig[q], q)
+        new = {q: first[sig[q]] for q in live}
+        if len(set(new.values())) == len(set(block.values())):
+            break
+        block = new
+    if init not in new:  # nothing is accepted
+        return init, set(), {}
+    return (new[init], {new[q] for q in accepting if q in new},
+            {(new[q], a): new[t] for (q, a), t in table.items()})
+
+
+def _coreachable(accepting, table) -> set:
+    """States from which an accepting state can be reached."""
+    co = set(accepting)
+    changed = True
+    while changed:
+        changed = False
+        for (s, a), t in table.items():
+            if t in co and s not in co:
+                co.add(s)
+                changed = True
+    return co
 
 
 def _stutter_now(f, letters, t0, text) -> StutterAutomaton:
@@ -202,14 +256,7 @@ def _trim(letters, init, n, accepting, table, secs, spot_states, text) -> DFA:
             if t is not None and t not in fwd:
                 fwd.add(t)
                 stack.append(t)
-    co = set(accepting)
-    changed = True
-    while changed:
-        changed = False
-        for (s, a), t in table.items():
-            if t in co and s not in co:
-                co.add(s)
-                changed = True
+    co = _coreachable(accepting, table)
     keep = [s for s in sorted(fwd & co, key=lambda s: (s != init, s))]
     if init not in co:
         return DFA(tuple(letters), 0, 1, frozenset(), {}, secs, spot_states, True, text)

@@ -45,7 +45,7 @@ class Suite:
 
 _SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
                "solvers", "settings", "cases", "cross", "floor"}
-_CASE_KEYS = {"name", "scenario", "formula", "horizon", "horizons", "goal", "encodings",
+_CASE_KEYS = {"name", "scenario", "formula", "mission", "horizon", "horizons", "goal", "encodings",
               "formulations", "generator", "time_limit", "settings"}
 
 
@@ -126,24 +126,40 @@ def _case_runs(suite: str, data: dict, case: dict, where: str, reps: int, tl, ch
 
 
 def _expand_case(case: dict, where: str):
-    """(scenario, case name) pairs of one [[cases]] entry."""
+    """(scenario, case name) pairs of one [[cases]] entry; a case's ``mission`` tables (with
+    or without its ``formula``) replace the scenario's specification."""
     if "generator" in case:
         gen = case["generator"]
         if gen not in GENERATORS:
             raise InputError(f"{where}: unknown generator {gen!r} ({GENERATORS.choices()})")
-        for data, cname in GENERATORS[gen]().cases(case):
-            yield from_dict(data, where), cname
+        made = list(GENERATORS[gen]().cases(case))
+        for data, cname in made:  # a case's name names its one generated scenario
+            name = case["name"] if "name" in case and len(made) == 1 else cname
+            yield _with_mission(from_dict(data, where), case, where), name
         return
     if "scenario" not in case:
         raise InputError(f"{where} needs a scenario (or a generator)")
     base = load(case["scenario"])
     for N in as_list(case.get("horizons", case.get("horizon"))):
-        sc = base.with_(formula=case.get("formula"), horizon=N,
+        sc = base.with_(formula=case.get("formula") if "mission" not in case else None, horizon=N,
                         goal=tuple(case["goal"]) if "goal" in case else None)
+        sc = _with_mission(sc, case, where)
         cname = case.get("name", base.name)
         if "horizons" in case:
             cname = f"{cname}-N{sc.horizon}"
         yield sc, cname
+
+
+def _with_mission(sc, case: dict, where: str):
+    """The scenario with the case's missions (and its formula, conjoined), if it has any."""
+    if "mission" not in case:
+        return sc
+    if not isinstance(case["mission"], list) or not case["mission"]:
+        raise InputError(f"{where}: mission must be a non-empty array of tables")
+    try:
+        return sc.with_(formula=case.get("formula"), missions=case["mission"])
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
 
 
 def execute(run: Run) -> dict:

@@ -97,7 +97,8 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     the plan's values (a convex QCQP): the distance of the MIP time to its limit.
     """
     check_semantics(semantics)
-    row = {"scenario": scenario.name, "formula": scenario.formula, "horizon": scenario.horizon,
+    row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
+           "horizon": scenario.horizon,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics}
     try:
         inst = build(scenario, encoding, formulation, translate_time_limit, semantics)
@@ -216,14 +217,15 @@ def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMU
             solver: str = DEFAULT_SOLVER, time_limit: float | None = None, settings: dict | None = None,
             semantics: str = "ltlf") -> dict:
     """Solve the same instance with every encoding (default: every registered one);
-    {'agree': bool, 'problems': [...], 'rows': [...]}."""
+    {'agree': bool, 'problems': [...], 'formula': ..., 'mission': ..., 'rows': [...]}."""
     encodings = list(ENCODINGS) if encodings is None else list(encodings)
     for e in encodings:
         check_encoding(e)
     rows = [solve(scenario, e, formulation, solver, time_limit, settings, semantics=semantics)
             for e in encodings]
     ok, problems = agree(rows)
-    return {"agree": ok, "problems": problems, "rows": rows}
+    return {"agree": ok, "problems": problems, "formula": scenario.formula,
+            "mission": scenario.mission_label, "rows": rows}
 
 
 def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,

@@ -113,6 +113,13 @@ def _exit_for(rows) -> int:
     return EXIT_PROVEN
 
 
+def _header(sc, settings: str) -> None:
+    """The instance line; with missions, their labels and then the formula they expand to."""
+    print(f"{sc.name}: {sc.mission_label or sc.formula}  (N = {sc.horizon}, {settings})")
+    if sc.missions:
+        print(f"expands to {sc.formula}")
+
+
 def cmd_solve(args) -> int:
     sc = _load(args)
     api.check_encoding(args.encoding)
@@ -122,9 +129,8 @@ def cmd_solve(args) -> int:
     if args.json:
         print(json.dumps(_clean(row)))
     else:
-        print(f"{sc.name}: {sc.formula}  (N = {sc.horizon}, encoding {row['encoding']}, "
-              f"formulation {row['formulation']}, solver {row['solver']}"
-              + (f", {args.semantics} semantics" if args.semantics != "ltlf" else "") + ")")
+        _header(sc, f"encoding {row['encoding']}, formulation {row['formulation']}, solver {row['solver']}"
+                + (f", {args.semantics} semantics" if args.semantics != "ltlf" else ""))
         print(f"status {row['status']}  objective {_fmt(row.get('objective'), '.6f')}  "
               f"dual bound {_fmt(row.get('dual_bound'), '.6f')}  gap {_fmt(row.get('gap'), '.2e')}  "
               f"nodes {_fmt(row.get('nodes'), 'd') if row.get('nodes') is not None else '-'}")
@@ -187,7 +193,7 @@ def cmd_compare(args) -> int:
     if args.json:
         print(json.dumps(_clean(out)))
     else:
-        print(f"{sc.name}: {sc.formula}  (N = {sc.horizon}, formulation {args.formulation}, solver {solver})")
+        _header(sc, f"formulation {args.formulation}, solver {solver}")
         print_table(out["rows"])
         if out["agree"]:
             print("agree: yes")
@@ -325,6 +331,60 @@ def cmd_figures(args) -> int:
     return EXIT_PROVEN
 
 
+def _pattern_dict(cls) -> dict:
+    return {"name": cls.name, "family": cls.family, "intent": cls.intent, "takes": cls.signature(),
+            "template": cls.template, "ltlf": cls.meaning["ltlf"], "stutter": cls.meaning["stutter"],
+            "examples": [{"trace": t, "ltlf": a, "stutter": b, "locations": list(ls)}
+                         for t, a, b, ls in cls.examples]}
+
+
+def _print_catalogue() -> None:
+    from .patterns import FAMILIES, PATTERNS
+    print(f"{len(PATTERNS)} patterns of the catalogue of Menghi et al., \"Specification Patterns for "
+          "Robotic Missions\" (IEEE TSE 47(10), 2021), with their LTL templates:")
+    for family in FAMILIES:
+        print(f"\n{family}")
+        for cls in (c for c in PATTERNS.values() if c.family == family):
+            print(f"  {cls.name} ({cls.signature()}): {cls.intent}\n      {cls.template}")
+
+
+def _print_pattern(cls) -> None:
+    print(f"{cls.name} ({cls.family}): {cls.intent}")
+    for key, text in (("takes", cls.signature()), ("template", cls.template),
+                      ("ltlf", cls.meaning["ltlf"]), ("stutter", cls.meaning["stutter"])):
+        print(f"{key:9s} {text}")
+    verdict = {True: "satisfies", False: "violates"}
+    for trace, a, b, ls in cls.examples:
+        print(f"example  {trace:16s} ltlf: {verdict[a]:9s}  stutter: {verdict[b]:9s}  "
+              f"(locations {', '.join(ls)}" + ("; condition c" if cls.condition else "")
+              + ("; times 2" if cls.times else "") + ")")
+
+
+def cmd_patterns(args) -> int:
+    from .patterns import PATTERNS, mission
+    if args.name is None:
+        if args.json:
+            print(json.dumps([_pattern_dict(c) for c in PATTERNS.values()]))
+        else:
+            _print_catalogue()
+        return EXIT_PROVEN
+    try:
+        cls = PATTERNS[PATTERNS.check(args.name)]
+    except InputError as exc:
+        raise InputError(f"patterns: {exc}") from None
+    if not args.locations:
+        if args.json:
+            print(json.dumps(_pattern_dict(cls)))
+        else:
+            _print_pattern(cls)
+        return EXIT_PROVEN
+    data = {"pattern": args.name, "locations": args.locations}
+    data.update({k: getattr(args, k) for k in ("condition", "times") if getattr(args, k) is not None})
+    m = mission(data, args.locations + ([args.condition] if args.condition else []), "patterns")
+    print(json.dumps({"mission": m.label(), "formula": m.formula()}) if args.json else m.formula())
+    return EXIT_PROVEN
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="footstep-ltl", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -369,6 +429,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--json", action="store_true")
     r.add_argument("--plot", help="draw the witness plan to FILE.png")
     r.set_defaults(func=cmd_reach, formula=None, horizon=None, goal=None)
+
+    t = sub.add_parser("patterns", help="the mission specification patterns: the catalogue, one "
+                       "pattern, or its formula for given locations")
+    t.add_argument("name", nargs="?", help="a pattern: show it (with locations: print its formula)")
+    t.add_argument("locations", nargs="*", help="the locations l1 .. ln (region names)")
+    t.add_argument("--condition", help="the condition c (avoidance) or stimulus p (trigger)")
+    t.add_argument("--times", type=_int_at_least("--times", 1), help="the count n (restricted avoidance)")
+    t.add_argument("--json", action="store_true")
+    t.set_defaults(func=cmd_patterns)
 
     g = sub.add_parser("figures", help="draw every figure from a saved table")
     g.add_argument("table")

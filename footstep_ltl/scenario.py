@@ -1,7 +1,8 @@
 """Scenarios as data: one TOML file each (format in README), read with ``tomllib``.
 
 A scenario fixes the region map, the two initial footsteps, the goal, the horizon N, the
-formula and the optional reachability and cost parameters (defaults: the paper's values).
+specification (a formula, missions from the pattern catalogue, or both, conjoined) and the
+optional reachability and cost parameters (defaults: the paper's values).
 Malformed files raise :class:`InputError` with the file and the problem in one line.
 """
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from .errors import InputError
 from . import formula as fl
+from . import patterns
 
 PAPER_OFFSETS = ((0.0, 0.1), (0.0, -0.8))
 PAPER_RADII = (0.55, 0.55)
@@ -94,6 +96,10 @@ class Scenario:
     #: alternation rows; "free": LL/RL binaries, the order left to the formula
     contact_ordering: bool | str = False
     source: str = ""
+    #: the ``[[mission]]`` tables (patterns.Mission); ``formula`` conjoins them
+    missions: tuple = ()
+    #: the file's own ``formula`` key when missions are conjoined to it (None: missions only)
+    own_formula: str | None = None
 
     @property
     def region_names(self) -> list[str]:
@@ -110,14 +116,24 @@ class Scenario:
     def parsed_formula(self):
         return fl.parse(self.formula, self.propositions, where=self.source or self.name)
 
+    @property
+    def mission_label(self) -> str | None:
+        """The missions in one line, e.g. ``ordered-visit(R2, R3) & global-avoidance(R5)``."""
+        return patterns.labels(self.missions)
+
     def with_(self, formula: str | None = None, horizon: int | None = None,
-              goal: tuple[float, float, float] | None = None) -> "Scenario":
-        """The same scenario with another formula, horizon or goal (validated like the file)."""
+              goal: tuple[float, float, float] | None = None, missions=None) -> "Scenario":
+        """The same scenario with another horizon or goal, or another specification: a formula,
+        missions (tables as in the file, or Mission objects), or both, conjoined; either replaces
+        the scenario's formula and missions. Validated like the file."""
         where = self.source or self.name
         out = self
-        if formula is not None:
-            fl.parse(formula, self.propositions, where=None, param="formula")
-            out = replace(out, formula=formula)
+        if formula is not None or missions is not None:
+            if formula is not None:
+                fl.parse(formula, self.propositions, where=None, param="formula")
+            ms = _missions(missions or [], self.region_names, "mission")
+            out = replace(out, formula=patterns.combine(formula, ms), missions=ms,
+                          own_formula=formula if ms else None)
         if horizon is not None:
             if horizon < 3:
                 raise InputError(f"must be at least 3 (two fixed footsteps and one more), got {horizon}",
@@ -129,8 +145,13 @@ class Scenario:
 
     def to_dict(self) -> dict:
         """The scenario in the file format (regions as vertices); from_dict(to_dict()) == self."""
+        if not self.missions:
+            spec = {"formula": self.formula}
+        else:
+            spec = {"formula": self.own_formula} if self.own_formula is not None else {}
+            spec["mission"] = [m.to_dict() for m in self.missions]
         return {"name": self.name, "description": self.description, "horizon": self.horizon,
-                "formula": self.formula, "goal": list(self.goal),
+                **spec, "goal": list(self.goal),
                 "start": {"left": list(self.start_left), "right": list(self.start_right)},
                 "regions": [_region_dict(r) for r in self.regions],
                 "reachability": {"offsets": [list(o) for o in self.offsets],
@@ -173,9 +194,9 @@ def _circles(reach: dict, key: str, where: str):
     return offsets, radii
 
 
-_TOP = {"name", "description", "horizon", "formula", "goal", "start", "regions", "reachability", "cost",
-        "contact_ordering"}
-_REQUIRED = {"name", "horizon", "formula", "goal", "start", "regions"}
+_TOP = {"name", "description", "horizon", "formula", "mission", "goal", "start", "regions", "reachability",
+        "cost", "contact_ordering"}
+_REQUIRED = {"name", "horizon", "goal", "start", "regions"}
 
 
 def _vec(value, n: int, key: str, where: str) -> tuple[float, ...]:
@@ -206,12 +227,12 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
     _check_keys(data, where)
     name = _name(data["name"], where)
     horizon = _horizon(data["horizon"], where)
-    formula = _formula(data["formula"], where)
     goal = _vec(data["goal"], 3, "goal", where)
     left, right = _start(data["start"], where)
     regions = _regions(data["regions"], where)
-    kw = {**_reachability(data, where), **_cost(data, where), **_contact_ordering(data, where)}
-    sc = Scenario(name=name, description=_description(data, where), horizon=horizon, formula=formula,
+    kw = {**_reachability(data, where), **_cost(data, where), **_contact_ordering(data, where),
+          **_specification(data, [r.name for r in regions], where)}
+    sc = Scenario(name=name, description=_description(data, where), horizon=horizon,
                   goal=goal, start_left=left, start_right=right, regions=regions, source=where, **kw)
     sc.parsed_formula()  # refuses a formula that does not parse or names no region
     for foot, pose in (("left", left), ("right", right)):
@@ -243,10 +264,24 @@ def _horizon(horizon, where: str) -> int:
     return horizon
 
 
-def _formula(text, where: str) -> str:
-    if not isinstance(text, str):
+def _specification(data: dict, regions: list[str], where: str) -> dict:
+    """formula, missions and own_formula from the formula key and the [[mission]] tables."""
+    if "formula" not in data and "mission" not in data:
+        raise InputError(f"{where}: missing key(s): formula (or at least one [[mission]])")
+    own = data.get("formula")
+    if own is not None and not isinstance(own, str):
         raise InputError(f"{where}: formula must be a string")
-    return text
+    raw = data.get("mission", [])
+    if not isinstance(raw, list) or not raw and "mission" in data:
+        raise InputError(f"{where}: mission must be a non-empty array of tables [[mission]]")
+    ms = _missions(raw, regions, f"{where}: mission")
+    return {"formula": patterns.combine(own, ms), "missions": ms, "own_formula": own if ms else None}
+
+
+def _missions(raw, regions: list[str], where: str) -> tuple:
+    """Mission objects from tables (or Mission objects, kept as they are)."""
+    return tuple(m if isinstance(m, patterns.Mission) else patterns.mission(m, regions, f"{where}[{i}]")
+                 for i, m in enumerate(raw))
 
 
 def _description(data: dict, where: str) -> str:

@@ -4,7 +4,7 @@ import itertools
 import pytest
 import spot
 
-from footstep_ltl.automata.translate import translate
+from footstep_ltl.automata.translate import ALIVE, translate, valid_letters
 from footstep_ltl.errors import TranslationTimeout
 
 R = ("R1", "R2", "R3")
@@ -74,3 +74,21 @@ def test_exactly_one_region_alphabet():
     dfa = translate(spot.formula("R1 -> X R2"), R)
     for w in itertools.product(R, repeat=3):
         assert dfa.run(list(w)) == (w[0] != "R1" or w[1] == "R2")
+
+
+def test_a_nondeterministic_spot_automaton_is_determinised_and_minimised():
+    """With the one-letter constraint over nine regions Spot's automaton for this reaction
+    chain is nondeterministic; the DFA is still deterministic, minimal and exact."""
+    letters = tuple(f"R{i}" for i in range(1, 10))
+    f = spot.formula("G(R4 -> F(R5 & F R6))")
+    g = spot.formula(f"({f}) & {valid_letters([(a,) for a in letters])}")
+    spots = spot.to_finite(spot.translate(spot.from_ltlf(g, ALIVE), "buchi", "deterministic", "sbacc"), ALIVE)
+    assert not spot.is_deterministic(spots)  # the case this test is about
+    dfa = translate(f, letters)
+    assert all(isinstance(t, int) for t in dfa.delta.values())
+    partial = any((q, (a,)) not in dfa.delta for q in range(dfa.n_states) for a in letters)
+    assert _moore_classes(dfa) == dfa.n_states + partial == 4 + partial
+    from footstep_ltl.formula import holds
+    for w in itertools.chain.from_iterable(itertools.product(("R1", "R4", "R5", "R6"), repeat=n)
+                                           for n in range(1, 6)):
+        assert dfa.run(list(w)) == holds(f, list(w)), w
