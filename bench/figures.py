@@ -123,8 +123,12 @@ def cactus(df, out):
 def time_breakdown(df, out):
     cases = list(dict.fromkeys(df["case"]))
     encs = [c for c, _ in _configs(df)]
-    fig, axes = plt.subplots(1, len(cases), figsize=(WIDTH * max(1, len(cases)) / 1.6, 2.4), squeeze=False)
-    for ax, case in zip(axes[0], cases):
+    cols = min(len(cases), 6)  # wrapped into rows of six panels
+    rows = -(-len(cases) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH * cols / 1.6, 2.4 * rows), squeeze=False)
+    for ax in axes.flat[len(cases):]:
+        ax.axis("off")
+    for ax, case in zip(axes.flat, cases):
         d = df[df["case"] == case].groupby("config")[["translate_seconds", "build_seconds", "solve_seconds"]].median()
         d = d.reindex([e for e in encs if e in d.index]).fillna(0.0)
         bottom = np.zeros(len(d))
@@ -134,8 +138,32 @@ def time_breakdown(df, out):
         ax.set_xticks(range(len(d)), d.index, rotation=35, ha="right")
         ax.set_title(case)
         ax.set_ylabel("seconds (CPU)")
-    axes[0][0].legend()
+    axes.flat[0].legend()
     return _save(fig, out, "time-breakdown")
+
+
+def times_per_case(df, out):
+    """Tables of missions: every case's solve time per encoding on one chart, a row per case
+    (time limits hollow at the limit, answers below 0.01 s drawn at 0.01 s)."""
+    if "mission" not in df.columns or not df["mission"].map(lambda m: isinstance(m, str)).any():
+        return []
+    cases = list(dict.fromkeys(df["case"]))
+    fig, ax = plt.subplots(figsize=(WIDTH * 1.3, 0.6 + 0.13 * len(cases)))
+    for j, (e, enc) in enumerate(_configs(df)):
+        d = df[df["config"] == e].groupby("case")[["solve_seconds"]].median().reindex(cases)
+        lim = set(df[(df["config"] == e) & (df["status"] == Status.TIME_LIMIT)]["case"])
+        y = np.arange(len(cases)) + (j - 1.5) * 0.12
+        t = d["solve_seconds"].clip(lower=0.01).to_numpy()
+        full = np.array([c not in lim for c in cases])
+        ax.plot(t[full], y[full], _marker(enc), ms=3, ls="none", label=e, color=f"C{j}")
+        ax.plot(t[~full], y[~full], _marker(enc), ms=3, ls="none", mfc="none", color=f"C{j}")
+    ax.set_yticks(range(len(cases)), cases, fontsize=5)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.set_xlabel("solve time (s, CPU; hollow: time limit)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.6 / (0.6 + 0.13 * len(cases)) - 0.02), ncol=4, frameon=False)
+    ax.grid(alpha=0.3, which="both", axis="x")
+    return _save(fig, out, "times-per-case")
 
 
 def relaxation_gaps(df, out):
@@ -144,14 +172,14 @@ def relaxation_gaps(df, out):
     cases = list(dict.fromkeys(df["case"]))
     configs = _configs(df)
     encs = [c for c, _ in configs]
-    fig, ax = plt.subplots(figsize=(WIDTH * max(1.0, len(cases) / 2), 3.0))
+    fig, ax = plt.subplots(figsize=(min(WIDTH * max(1.0, len(cases) / 2), 4 * WIDTH), 3.0))
     width = 0.8 / (2 * len(encs))
     for j, e in enumerate(encs):
         d = df[df["config"] == e].groupby("case")[["relaxation_gap", "root_gap"]].median().reindex(cases)
         x = np.arange(len(cases)) + (2 * j) * width - 0.4 + width / 2
         ax.bar(x, d["relaxation_gap"], width, label=f"{e}: relaxation", color=f"C{j}")
         ax.bar(x + width, d["root_gap"], width, label=f"{e}: root", color=f"C{j}", alpha=0.45)
-    ax.set_xticks(range(len(cases)), cases)
+    ax.set_xticks(range(len(cases)), cases, **({"rotation": 60, "ha": "right"} if len(cases) > 6 else {}))
     ax.set_ylabel("gap to optimum (relative)")
     ax.legend(ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=5, frameon=False)
     ax.grid(alpha=0.3, axis="y")
@@ -184,7 +212,7 @@ def plans(df, out):
     return paths
 
 
-FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxation_gaps, plans)
+FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxation_gaps, times_per_case, plans)
 
 
 def default_reference(df) -> dict:
@@ -196,7 +224,7 @@ def default_reference(df) -> dict:
 
 def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) -> list[Path]:
     """Every figure of a saved table into ``out``, and summary.md; returns the files written."""
-    from .summary import markdown
+    from .summary import markdown, patterns_markdown
 
     raw = read(table)
     df = with_configs(raw)
@@ -208,4 +236,9 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
     md = out / "summary.md"
     md.write_text(f"Summary of `{table}` (medians over repeats)\n\n"
                   + markdown(raw, reference or default_reference(raw)))
-    return paths + [md]
+    paths.append(md)
+    if "mission" in raw.columns and raw["mission"].map(lambda m: isinstance(m, str)).any():
+        pmd = out / "patterns.md"
+        pmd.write_text(f"Per pattern, from `{table}`\n\n" + patterns_markdown(raw))
+        paths.append(pmd)
+    return paths

@@ -82,3 +82,67 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
                      + "'>=' where the reference stopped at its time limit (its real time is longer), "
                      + "'-' where both did.")
     return "\n".join(lines) + "\n"
+
+
+def _pattern_of(data) -> str:
+    """The pattern(s) of a row's scenario (its missions), '-' for a plain formula."""
+    missions = data.get("mission", []) if isinstance(data, dict) else []
+    return " & ".join(m["pattern"] for m in missions) or "-"
+
+
+def _seconds(r) -> str:
+    limited = Status(r["status"]) == Status.TIME_LIMIT
+    return (">" if limited else "") + _fmt(r["solve_seconds"], ".2f")
+
+
+def _automaton(rows: pd.DataFrame) -> str:
+    """States (and transitions) of the product encodings' automaton; 'empty' when no word
+    over the planner's letters is accepted."""
+    aut = rows.dropna(subset=["automaton_states"]) if "automaton_states" in rows.columns else rows.iloc[0:0]
+    if not len(aut):
+        return "-"
+    r = aut.iloc[0]
+    return "empty" if r["automaton_transitions"] == 0 else f"{int(r['automaton_states'])} ({int(r['automaton_transitions'])})"
+
+
+def _pattern_line(case: str, d: pd.DataFrame, encodings: list[str]) -> tuple[str, str | None]:
+    """One markdown row of the per-pattern table, and the encoding that proved it fastest."""
+    by = d.groupby("encoding", sort=False).agg(status=("status", "first"), solve_seconds=("solve_seconds", "median"),
+                                              encoding_binaries=("encoding_binaries", "first"))
+    by = by.reindex([e for e in encodings if e in by.index])
+    proven = by[by["status"].map(lambda s: Status(s).proven)]
+    fastest = proven["solve_seconds"].idxmin() if len(proven) else None
+    opt = d.loc[d["status"] == Status.OPTIMAL, "objective"]
+    r0 = d.iloc[0]
+    label = r0["mission"] if isinstance(r0.get("mission"), str) else r0["formula"]
+    cells = [_pattern_of(r0["scenario_data"]), case, label, str(int(r0["horizon"])),
+             "/".join(sorted(set(by["status"]))), _fmt(opt.min() if len(opt) else None, ".6f"), _automaton(d),
+             " / ".join(str(int(v)) for v in by["encoding_binaries"]),
+             " / ".join(_seconds(r) for _, r in by.iterrows()),
+             f"{fastest} ({proven.loc[fastest, 'solve_seconds']:.2f} s)" if fastest else "none (time limit)"]
+    return "| " + " | ".join(cells) + " |", fastest
+
+
+def patterns_markdown(df: pd.DataFrame) -> str:
+    """The per-pattern table of a suite whose cases are missions: per case the pattern, its
+    answer, the automaton's size, the binaries each encoding adds, the solve times (median over
+    repeats; '>' marks a time limit) and the encoding that proved the answer fastest; then how
+    often each encoding was the fastest."""
+    df = df[df["status"].map(lambda s: Status(s).answered)]
+    encodings = list(dict.fromkeys(df["encoding"]))
+    names = " / ".join(encodings)
+    lines = [f"| pattern | case | mission | N | answer | optimum | automaton states (transitions) | "
+             f"added binaries: {names} | solve s: {names} | fastest proof |",
+             "|---" * 10 + "|"]
+    wins = dict.fromkeys(encodings, 0)
+    for case, d in df.groupby("case", sort=False):
+        line, fastest = _pattern_line(case, d, encodings)
+        lines.append(line)
+        if fastest:
+            wins[fastest] += 1
+    totals = df.groupby("encoding")["solve_seconds"].sum()
+    setup = ", ".join(f"{col} {'/'.join(map(str, dict.fromkeys(df[col])))}" for col in ("formulation", "solver"))
+    lines += ["", "fastest proof: " + ", ".join(f"{e} {n}" for e, n in wins.items())
+              + "; total solve seconds: " + ", ".join(f"{e} {totals[e]:.1f}" for e in encodings)
+              + f" ({setup})"]
+    return "\n".join(lines) + "\n"

@@ -378,8 +378,8 @@ class FutureAvoidance(Pattern):
         return f"G({c} -> X G({_none_of(ls)}))"
 
 
-_ENTRIES = ("a visit is an entry: a maximal run of consecutive footsteps in l; the held last "
-            "stance extends the last run, so the stutter reading is the same")
+_ENTRIES = "a visit is an entry, a maximal run of consecutive footsteps in l"
+_HELD = "the same: the held last stance extends the last run and adds no visit"
 
 
 @PATTERNS.register
@@ -390,7 +390,7 @@ class LowerRestrictedAvoidance(Pattern):
     template = "F(l & F(!l & F(l & ... F(!l & F(l)))))  (l n times)"
     arity = (1, 1)
     times = True
-    meaning = {"ltlf": f"at least n visits of l; {_ENTRIES}", "stutter": "the same"}
+    meaning = {"ltlf": f"at least n visits of l; {_ENTRIES}", "stutter": _HELD}
     examples = (("l1 o l1", True, True, L1), ("l1 l1 l1", False, False, L1),
                 ("o l1 o l1 o l1", True, True, L1))
 
@@ -406,7 +406,7 @@ class ExactRestrictedAvoidance(Pattern):
     template = "F(l & F(!l & ... F(l))) & !F(l & F(!l & ... F(l)))  (l n, then n + 1 times)"
     arity = (1, 1)
     times = True
-    meaning = {"ltlf": f"exactly n visits of l; {_ENTRIES}", "stutter": "the same"}
+    meaning = {"ltlf": f"exactly n visits of l; {_ENTRIES}", "stutter": _HELD}
     examples = (("l1 o l1 l1", True, True, L1), ("l1 o l1 o l1", False, False, L1),
                 ("o l1 l1", False, False, L1))
 
@@ -422,7 +422,7 @@ class UpperRestrictedAvoidance(Pattern):
     template = "!F(l & F(!l & F(l & ... F(l))))  (l n + 1 times)"
     arity = (1, 1)
     times = True
-    meaning = {"ltlf": f"at most n visits of l; {_ENTRIES}", "stutter": "the same"}
+    meaning = {"ltlf": f"at most n visits of l; {_ENTRIES}", "stutter": _HELD}
     examples = (("l1 o l1 l1", True, True, L1), ("o o", True, True, L1),
                 ("l1 o l1 o l1", False, False, L1))
 

@@ -124,7 +124,7 @@ def test_suite_cases_take_missions(tmp_path):
     p = tmp_path / "m.toml"
     p.write_text(f'''
 name = "m"
-encodings = ["direct-tight"]
+encodings = ["direct-tight", "product"]
 
 [[cases]]
 name = "quad-ordered"
@@ -138,10 +138,46 @@ generator = "stones"
 regions = 4
 horizon = 5
 mission = [{{pattern = "visit", locations = ["R2"]}}]
+
+[[cases]]
+name = "quad-patrolling"
+scenario = "{DATA / 'quad.toml'}"
+horizon = 5
+mission = [{{pattern = "patrolling", locations = ["R2", "R4"]}}]
 ''')
     runs = harness.load_suite(str(p)).runs
-    assert [r.case for r in runs] == ["quad-ordered", "stones-visit"]
-    assert [from_dict(r.scenario_data).mission_label for r in runs] == ["ordered-visit(R2, R4)", "visit(R2)"]
-    p.write_text(p.read_text().replace('"R2"]}]\n', '"R9"]}]\n'))
-    with pytest.raises(Exception, match=r"cases\[1\]: mission\[0\]: location 'R9' names no region"):
+    assert [r.case for r in runs[::2]] == ["quad-ordered", "stones-visit", "quad-patrolling"]
+    assert [from_dict(r.scenario_data).mission_label for r in runs[::2]] == [
+        "ordered-visit(R2, R4)", "visit(R2)", "patrolling(R2, R4)"]
+    out, figdir = tmp_path / "m.csv", tmp_path / "fig"
+    harness.run_runs(runs, out, quiet=True)
+    assert main(["figures", str(out), "--out", str(figdir)]) == 0
+    assert (figdir / "times-per-case.png").stat().st_size > 10_000
+    rows = {ln.split(" | ")[1]: ln.split(" | ") for ln in (figdir / "patterns.md").read_text().splitlines()
+            if ln.startswith("| ") and " case " not in ln}
+    assert list(rows) == ["quad-ordered", "stones-visit", "quad-patrolling"]
+    assert rows["quad-ordered"][0] == "| ordered-visit" and rows["quad-ordered"][4] == "optimal"
+    assert rows["quad-patrolling"][4:7] == ["infeasible", "-", "empty"]  # no plan; an empty automaton
+    assert rows["quad-ordered"][7].split(" / ")[0] == "0"  # direct-tight adds no binaries
+    assert rows["quad-ordered"][9].split()[0] in ("direct-tight", "product")
+
+
+def test_a_bad_mission_in_a_suite_names_the_case(tmp_path):
+    p = tmp_path / "m.toml"
+    p.write_text(f'''
+name = "m"
+[[cases]]
+generator = "stones"
+regions = 4
+mission = [{{pattern = "visit", locations = ["R9"]}}]
+''')
+    with pytest.raises(Exception, match=r"cases\[0\]: mission\[0\]: location 'R9' names no region"):
         harness.load_suite(str(p))
+
+
+def test_the_patterns_suite_has_every_pattern_on_both_maps_with_every_encoding():
+    runs = harness.load_suite("patterns").runs
+    for prefix in ("mapA-", "stones9-"):
+        mine = [r for r in runs if r.case.startswith(prefix)]
+        assert {from_dict(r.scenario_data).missions[0].pattern for r in mine} == set(PATTERNS)
+        assert {r.encoding for r in mine} == set(api.ENCODINGS) and len(mine) == len(PATTERNS) * len(api.ENCODINGS)
