@@ -207,7 +207,7 @@ def plans(df, out):
         sc = from_dict(r["scenario_data"], case)
         feet = r["feet"] if "feet" in r.index and isinstance(r["feet"], list) else None
         fig = draw_plan(sc, r["footsteps"], r["trace"], feet=feet,
-                        title=f"{case}: {sc.formula}\n{r['encoding']}, cost {r['objective']:.4f} ({r['status']})")
+                        title=f"{case}: {sc.mission_label or sc.formula}\n{r['encoding']}, cost {r['objective']:.4f} ({r['status']})")
         paths += _save(fig, out, f"plan-{case}")
     return paths
 

@@ -49,7 +49,7 @@ def draw_plan(scenario, footsteps, trace=None, path=None, title=None, ax=None, f
     ax.set_xlabel("x (m)", fontsize=7)
     ax.set_ylabel("y (m)", fontsize=7)
     ax.tick_params(labelsize=6)
-    ax.set_title(title or f"{scenario.name}: {scenario.formula}", fontsize=7)
+    ax.set_title(title or f"{scenario.name}: {scenario.mission_label or scenario.formula}", fontsize=7)
     if own:
         fig.tight_layout()
     if path is not None:

@@ -147,7 +147,7 @@ def cmd_solve(args) -> int:
     if args.plot and row.get("footsteps"):
         from .bench.plot import draw_plan
         draw_plan(sc, row["footsteps"], row.get("trace"), args.plot,
-                  title=f"{sc.name}: {sc.formula} (cost {row['objective']:.4f})", feet=row.get("feet"))
+                  title=f"{sc.name}: {sc.mission_label or sc.formula} (cost {row['objective']:.4f})", feet=row.get("feet"))
     return _exit_for([row])
 
 
