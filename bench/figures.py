@@ -160,7 +160,7 @@ def times_per_case(df, out):
     ax.set_yticks(range(len(cases)), cases, fontsize=5)
     ax.invert_yaxis()
     ax.set_xscale("log")
-    ax.set_xlabel("solve time (s, CPU; hollow: time limit)")
+    ax.set_xlabel("solve time (s, CPU; hollow: time limit; under 0.01 s drawn at 0.01 s)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.6 / (0.6 + 0.13 * len(cases)) - 0.02), ncol=4, frameon=False)
     ax.grid(alpha=0.3, which="both", axis="x")
     return _save(fig, out, "times-per-case")

@@ -105,35 +105,53 @@ def _automaton(rows: pd.DataFrame) -> str:
     return "empty" if r["automaton_transitions"] == 0 else f"{int(r['automaton_states'])} ({int(r['automaton_transitions'])})"
 
 
+#: below this every proof is instant, and the fastest one is noise
+INSTANT = 0.1
+
+
+def _fastest(proven: pd.DataFrame) -> tuple[str, str | None]:
+    """The cell naming the encoding that proved the answer fastest, and that encoding (None
+    when nothing was proven, or every proof took less than INSTANT seconds)."""
+    if not len(proven):
+        return "none (time limit)", None
+    if proven["solve_seconds"].max() < INSTANT:
+        return f"all under {INSTANT} s", None
+    e = proven["solve_seconds"].idxmin()
+    return f"{e} ({proven.loc[e, 'solve_seconds']:.2f} s)", e
+
+
 def _pattern_line(case: str, d: pd.DataFrame, encodings: list[str]) -> tuple[str, str | None]:
     """One markdown row of the per-pattern table, and the encoding that proved it fastest."""
+    from ..api import agree
     by = d.groupby("encoding", sort=False).agg(status=("status", "first"), solve_seconds=("solve_seconds", "median"),
                                               encoding_binaries=("encoding_binaries", "first"))
     by = by.reindex([e for e in encodings if e in by.index])
-    proven = by[by["status"].map(lambda s: Status(s).proven)]
-    fastest = proven["solve_seconds"].idxmin() if len(proven) else None
+    cell, fastest = _fastest(by[by["status"].map(lambda s: Status(s).proven)])
+    rows = [{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
+            for r in d.to_dict("records")]
     opt = d.loc[d["status"] == Status.OPTIMAL, "objective"]
     r0 = d.iloc[0]
     label = r0["mission"] if isinstance(r0.get("mission"), str) else r0["formula"]
     cells = [_pattern_of(r0["scenario_data"]), case, label, str(int(r0["horizon"])),
              "/".join(sorted(set(by["status"]))), _fmt(opt.min() if len(opt) else None, ".6f"), _automaton(d),
              " / ".join(str(int(v)) for v in by["encoding_binaries"]),
-             " / ".join(_seconds(r) for _, r in by.iterrows()),
-             f"{fastest} ({proven.loc[fastest, 'solve_seconds']:.2f} s)" if fastest else "none (time limit)"]
+             " / ".join(_seconds(r) for _, r in by.iterrows()), cell,
+             "yes" if agree(rows)[0] else "**no**"]
     return "| " + " | ".join(cells) + " |", fastest
 
 
 def patterns_markdown(df: pd.DataFrame) -> str:
     """The per-pattern table of a suite whose cases are missions: per case the pattern, its
     answer, the automaton's size, the binaries each encoding adds, the solve times (median over
-    repeats; '>' marks a time limit) and the encoding that proved the answer fastest; then how
-    often each encoding was the fastest."""
+    repeats; '>' marks a time limit), the encoding that proved the answer fastest and whether
+    the encodings agree (as ``compare`` checks it); then how often each encoding was the
+    fastest."""
     df = df[df["status"].map(lambda s: Status(s).answered)]
     encodings = list(dict.fromkeys(df["encoding"]))
     names = " / ".join(encodings)
     lines = [f"| pattern | case | mission | N | answer | optimum | automaton states (transitions) | "
-             f"added binaries: {names} | solve s: {names} | fastest proof |",
-             "|---" * 10 + "|"]
+             f"added binaries: {names} | solve s: {names} | fastest proof | agree |",
+             "|---" * 11 + "|"]
     wins = dict.fromkeys(encodings, 0)
     for case, d in df.groupby("case", sort=False):
         line, fastest = _pattern_line(case, d, encodings)
@@ -142,7 +160,8 @@ def patterns_markdown(df: pd.DataFrame) -> str:
             wins[fastest] += 1
     totals = df.groupby("encoding")["solve_seconds"].sum()
     setup = ", ".join(f"{col} {'/'.join(map(str, dict.fromkeys(df[col])))}" for col in ("formulation", "solver"))
-    lines += ["", "fastest proof: " + ", ".join(f"{e} {n}" for e, n in wins.items())
+    lines += ["", f"fastest proof (cases where some proof took {INSTANT} s or more): "
+              + ", ".join(f"{e} {n}" for e, n in wins.items())
               + "; total solve seconds: " + ", ".join(f"{e} {totals[e]:.1f}" for e in encodings)
               + f" ({setup})"]
     return "\n".join(lines) + "\n"

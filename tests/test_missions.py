@@ -159,7 +159,8 @@ mission = [{{pattern = "patrolling", locations = ["R2", "R4"]}}]
     assert rows["quad-ordered"][0] == "| ordered-visit" and rows["quad-ordered"][4] == "optimal"
     assert rows["quad-patrolling"][4:7] == ["infeasible", "-", "empty"]  # no plan; an empty automaton
     assert rows["quad-ordered"][7].split(" / ")[0] == "0"  # direct-tight adds no binaries
-    assert rows["quad-ordered"][9].split()[0] in ("direct-tight", "product")
+    assert rows["quad-ordered"][9].split()[0] in ("direct-tight", "product", "all")
+    assert {r[10] for r in rows.values()} == {"yes |"}
 
 
 def test_a_bad_mission_in_a_suite_names_the_case(tmp_path):
