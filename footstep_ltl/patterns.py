@@ -6,9 +6,16 @@ propositions.
 Each pattern is a class registered in :data:`PATTERNS` with its name, its family, the
 catalogue's intent, its LTL template over the locations l1..ln (and a condition c or a count
 n where it takes one), and ``formula(locations, condition, times)``: the template instantiated
-in Spot syntax. The templates follow the paper's LTL templates as written there; where this
-module had to reconstruct one (the restricted avoidances' counting and the reaction chain,
-see below), its docstring says so.
+in Spot syntax. The templates follow the paper's LTL templates, written here from the
+paper's definitions of the patterns; four points are this module's choices:
+
+* fair visit and fair patrolling use the weak until ``W`` (with ``U`` every visit of li
+  would demand a later visit of its successor, so an ltlf plan could only end in one of the
+  locations and no stutter plan could satisfy it);
+* the repetition terms of ordered and strict ordered patrolling run over i = 1..n with the
+  cyclic successor l_{(i+1)%n} (the successor of ln is l1);
+* the restricted avoidances count entries, with nested eventualities (below);
+* the reaction chain is ``G(p -> F(r1 & F(r2 & ... F(rn))))``.
 
 Locations are region names; the condition of the avoidance and trigger patterns is a region
 or a foot (``left``, ``right``), and so are the reactions of the trigger patterns. Every atom
