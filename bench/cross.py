@@ -23,13 +23,32 @@ PRIORITIES = {"ap": 3, "false": 1, "true": 1, "not": 1, "F": 1, "G": 1, "X": 1, 
               "implies": 1, "xor": 1, "R": 1, "U": 1, "W": 1, "M": 1, "and": 1, "or": 1}
 
 
+#: randltl's own atoms, made here once and in order and never freed: Spot keeps a formula's
+#: identity only while it is alive, and randltl draws atoms in the order of their identities,
+#: so atoms named after the regions would make the draw depend on what the process parsed
+#: before (a region atom freed and made again moves behind the others). These do not.
+_ATOMS: list = []
+
+
+def _atoms(n: int) -> list:
+    while len(_ATOMS) < n:
+        _ATOMS.append(spot.formula.ap(f"__randltl{len(_ATOMS)}"))
+    return _ATOMS[:n]
+
+
 def random_formulas(props, k: int, seed: int, size=(5, 15)) -> list[str]:
+    """k formulas of randltl over ``props``, the same for a seed whatever ran before."""
     # Spot's priority parser writes into the string it is given (it tokenises the buffer in
     # place), so a shared constant string is corrupted after its first use: build a new one.
     priorities = ",".join(f"{op}={w}" for op, w in PRIORITIES.items())
-    gen = spot.randltl(list(props), k, seed=seed, tree_size=tuple(size), simplify=0,
+    props = list(props)
+    atoms = _atoms(len(props))
+    names = spot.relabeling_map()
+    for a, p in zip(atoms, props):
+        names[a] = spot.formula.ap(p)
+    gen = spot.randltl([str(a) for a in atoms], k, seed=seed, tree_size=tuple(size), simplify=0,
                        ltl_priorities=priorities)
-    return [str(f) for f in gen]
+    return [str(spot.relabel_apply(f, names)) for f in gen]
 
 
 def cross(scenario, k: int, seed: int, size=(5, 15), encodings=None, formulation=DEFAULT_FORMULATION,

@@ -42,12 +42,12 @@ def _configs(df) -> list[tuple[str, str]]:
 
 def with_configs(df):
     """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
-    formulation and the solver where the table has several of them."""
+    formulation, the warm start and the solver where the table has several of them."""
     df = df[df["status"].map(lambda s: Status(s).answered)].copy()
     parts = [df["encoding"].astype(str)]
-    for col in ("formulation", "solver"):
+    for col in ("formulation", "warm_start", "solver"):
         if col in df.columns and df[col].nunique() > 1:
-            parts.append(df[col].astype(str))
+            parts.append(("warm start " if col == "warm_start" else "") + df[col].astype(str))
     label = parts[0]
     for p in parts[1:]:
         label = label + " " + p

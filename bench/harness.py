@@ -44,9 +44,9 @@ class Suite:
 
 
 _SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
-               "solvers", "settings", "cases", "cross", "floor"}
+               "solvers", "settings", "cases", "cross", "floor", "warm_starts"}
 _CASE_KEYS = {"name", "scenario", "formula", "mission", "horizon", "horizons", "goal", "encodings",
-              "formulations", "generator", "time_limit", "settings"}
+              "formulations", "generator", "time_limit", "settings", "warm_starts"}
 
 
 def _case_keys() -> set[str]:
@@ -117,12 +117,17 @@ def _case_runs(suite: str, data: dict, case: dict, where: str, reps: int, tl, ch
         api.check_encoding(e)
     for form in forms:
         api.check_formulation(form)
+    warms = case.get("warm_starts", data.get("warm_starts", ["auto"]))
+    if not isinstance(warms, list) or not warms:
+        raise InputError(f"warm_starts: expected a list of auto, on, off, got {warms!r}")
+    for ws in warms:
+        api.check_warm_start(ws)
     settings = {**data.get("settings", {}), **case.get("settings", {})}
     return [Run(suite=suite, case=cname, encoding=e, formulation=form, repeat=rep, solver=solver,
                 scenario_data=sc.to_dict(), time_limit=case.get("time_limit", tl), settings=dict(settings),
-                floor=bool(data.get("floor", False)))
+                floor=bool(data.get("floor", False)), warm_start=ws)
             for sc, cname in _expand_case(case, where)
-            for rep in range(reps) for form in forms for solver in chosen for e in encs]
+            for rep in range(reps) for form in forms for ws in warms for solver in chosen for e in encs]
 
 
 def _expand_case(case: dict, where: str):
@@ -171,7 +176,8 @@ def execute(run: Run) -> dict:
     if not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
         settings = None  # SCIP parameters mean nothing to this backend
     row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
-                    settings=settings, floor=run.floor, semantics=run.semantics)
+                    settings=settings, floor=run.floor, semantics=run.semantics,
+                    warm_start=run.warm_start)
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat}
     meta.update(machine())
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,

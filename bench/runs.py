@@ -25,11 +25,13 @@ class Run:
     floor: bool = False
     semantics: str = "ltlf"
     seed: int | None = None
+    #: the warm start's mode: auto, on or off (footstep_ltl.warmstart)
+    warm_start: str = "auto"
     #: how it was run: local processes (an int), or "dask:ADDRESS"
     jobs: int | str = 1
 
     #: the columns that identify a run in a table (for --resume)
-    KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "repeat")
+    KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "warm_start", "repeat")
 
     def key(self) -> tuple[str, ...]:
         return tuple(str(getattr(self, k)) for k in self.KEY)

@@ -22,7 +22,10 @@ def configurations(df: pd.DataFrame) -> pd.DataFrame:
     for col in ("floor_seconds", "relaxation_gap", "root_gap", "translate_seconds"):
         if col not in df.columns:
             df[col] = float("nan")
-    keys = ["case", "encoding", "formulation", "solver"]
+    if "warm_start" not in df.columns:
+        df["warm_start"] = "off"  # tables from before the warm start
+    df["warm_start"] = df["warm_start"].fillna("off").astype(str)
+    keys = ["case", "encoding", "formulation", "warm_start", "solver"]
     g = df.groupby(keys, sort=False)
     out = g.agg(runs=("status", "size"),
                 status=("status", lambda s: "/".join(sorted(set(s)))),
@@ -45,6 +48,12 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
     """A markdown table; ``reference`` (e.g. {"formulation": "paper"}) names the configuration
     every ratio is taken against, within the same case."""
     conf = configurations(df)
+    if conf["warm_start"].nunique() > 1:  # the warm start is part of the configuration
+        conf["formulation"] = conf["formulation"] + ", warm start " + conf["warm_start"]
+        if reference and "formulation" in reference:
+            reference = {**reference, "formulation": next(
+                (f for f in conf["formulation"] if f.split(", warm start ")[0] == reference["formulation"]),
+                reference["formulation"])}
     lines = ["| case | encoding | formulation | solver | status | objective | gap | solve s (median) | ratio | nodes | floor s | MIP/floor | binaries (+enc) | rows | relax gap | root gap |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for case, d in conf.groupby("case", sort=False):

@@ -48,7 +48,7 @@ PAPER_LB = -5.0
 FORMULATIONS = ("tight", "paper")
 #: the default: tight with every exact lever; fastest in the perf suite (results/perf.csv,
 #: README "Performance"), same optimum as ``paper`` on every test instance
-DEFAULT_FORMULATION = "tight+theta+prune+adj+mc"
+DEFAULT_FORMULATION = "tight+theta+prune+adj+mc+sector"
 
 
 def parse_formulation(text: str) -> tuple[str, frozenset[str]]:
@@ -82,6 +82,11 @@ class FootstepModel:
     RL: list | None = None
     #: the levers of the formulation, one instance each, in registry order
     levers: list = field(default_factory=list)
+    #: epigraph variable of each squared cost term, by term name ("goal[d]", "step[k,d]");
+    #: tight only (paper has one epigraph for the whole cost)
+    epigraph: dict[str, Expr] = field(default_factory=dict)
+    #: the ``sector`` lever's weights: footstep -> [(Sector, lam, th)] (empty when not used)
+    sectors: dict = field(default_factory=dict)
 
     @property
     def N(self) -> int:
@@ -338,6 +343,7 @@ def add_cost(fm: FootstepModel) -> None:
             lo, hi = e.bounds(m.lb, m.ub)
             t = m.add_var(f"t_{n}", "C", 0.0, w * max(lo * lo, hi * hi), "cost")
             m.add_quad([(w, e)], t, f"epi_{n}")
+            fm.epigraph[n] = t
             obj = obj + t
     else:
         t = m.add_var("t_cost", "C", 0.0, math.inf, "cost")

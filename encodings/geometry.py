@@ -3,6 +3,7 @@ Tedrake's planner (as published with the LTL paper's scripts), the theta range, 
 bound implied by the reachability circles, and distances to regions."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 
 #: theta range of the scripts (rows theta <= pi and -theta <= pi/2 in every region)
@@ -121,3 +122,62 @@ def circle_offsets(offsets, k: int, which: str | None = None):
     previous footstep's frame; offsets are given for a right foot and mirrored for a left one."""
     which = which or foot(k)
     return [(px, py) if which == "right" else (px, -py) for px, py in offsets]
+
+
+@dataclass(frozen=True)
+class Sector:
+    """An interval [lo, hi] of theta on which both piecewise-linear functions are affine:
+    s = gs theta + hs, c = gc theta + hc; ``sin_seg``, ``cos_seg`` index SIN_SEGMENTS and
+    COS_SEGMENTS. The sectors are the edges of the polygon that (c, s) traces."""
+
+    lo: float
+    hi: float
+    gs: float
+    hs: float
+    gc: float
+    hc: float
+    sin_seg: int
+    cos_seg: int
+
+    @property
+    def mid(self) -> float:
+        return 0.5 * (self.lo + self.hi)
+
+
+def _segment_of(segments, theta: float) -> int:
+    return next(l for l, (lo, hi, _, _) in enumerate(segments) if lo - 1e-12 <= theta <= hi + 1e-12)
+
+
+def sectors(lo: float, hi: float) -> list[Sector]:
+    """The sectors covering [lo, hi]: cut at every sin and cos breakpoint inside it."""
+    cuts = sorted({b for segs in (SIN_SEGMENTS, COS_SEGMENTS) for seg in segs for b in seg[:2]
+                   if lo + 1e-9 < b < hi - 1e-9})
+    pts = [lo] + cuts + [hi]
+    out = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        ls, lc = _segment_of(SIN_SEGMENTS, 0.5 * (a + b)), _segment_of(COS_SEGMENTS, 0.5 * (a + b))
+        out.append(Sector(a, b, SIN_SEGMENTS[ls][2], SIN_SEGMENTS[ls][3], COS_SEGMENTS[lc][2],
+                          COS_SEGMENTS[lc][3], ls, lc))
+    return out
+
+
+def lens(offsets, radii):
+    """Where the two-circle lens lies, in the previous footstep's frame (nu = 1): for each
+    circle the direction (angle) from its centre to the other centre and the half-angle of
+    its arc inside the other disc, and three points of the lens (its centre on the line of
+    centres and two points across it). None unless there are exactly two circles that meet."""
+    if len(offsets) != 2:
+        return None
+    (p1, p2), (r1, r2) = offsets, radii
+    d = math.hypot(p2[0] - p1[0], p2[1] - p1[1])
+    if not (abs(r1 - r2) < d < r1 + r2):
+        return None
+    ux, uy = (p2[0] - p1[0]) / d, (p2[1] - p1[1]) / d
+    a = (d * d + r1 * r1 - r2 * r2) / (2 * d)        # from p1 to the chord along the centre line
+    h = math.sqrt(max(0.0, r1 * r1 - a * a))          # half chord
+    arcs = [(math.atan2(uy, ux), math.acos(max(-1.0, min(1.0, a / r1)))),
+            (math.atan2(-uy, -ux), math.acos(max(-1.0, min(1.0, (d - a) / r2))))]
+    m = 0.5 * ((d - r2) + r1)                          # lens centre: mid of [d - r2, r1] from p1
+    cx, cy = p1[0] + m * ux, p1[1] + m * uy
+    pts = [(cx, cy), (cx - 0.8 * h * uy, cy + 0.8 * h * ux), (cx + 0.8 * h * uy, cy - 0.8 * h * ux)]
+    return arcs, pts

@@ -14,7 +14,10 @@ from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, pa
 from .errors import InputError, TranslationTimeout
 from .scenario import Scenario, load
 from .solvers import DEFAULT_SOLVER, Status
+from .solvers.base import relative_gap
 from .verify import extract_plan, verify
+from . import warmstart
+from .warmstart import wanted
 
 #: agreement tolerance on objectives, on top of the solvers' reported gaps
 AGREE_RTOL = 1e-6
@@ -52,6 +55,14 @@ def check_semantics(name: str) -> str:
     return name
 
 
+def check_warm_start(mode) -> str | bool:
+    try:
+        wanted(mode, 0)
+    except ValueError as exc:
+        raise InputError(str(exc), "warm_start") from None
+    return mode
+
+
 def check_formulation(name: str) -> str:
     try:
         parse_formulation(name)
@@ -87,8 +98,14 @@ def size_row(inst: Instance) -> dict:
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
           solver: str = DEFAULT_SOLVER, time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = 60.0,
-          relaxation: bool = True, floor: bool = False, semantics: str = "ltlf") -> dict:
+          relaxation: bool = True, floor: bool = False, semantics: str = "ltlf",
+          warm_start: str | bool = "auto") -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
+
+    With ``warm_start`` ("on", or "auto": from horizon 12 on) the solver first gets a plan
+    found with the heading fixed along a few profiles (:mod:`footstep_ltl.warmstart`) as its
+    first incumbent; ``solve_seconds`` counts that time too (``warmstart_seconds`` is its
+    share) and the time limit covers both.
 
     With ``relaxation`` the row also carries the continuous relaxation's optimum of exactly
     the model the solver got (every binary relaxed to [0, 1], same backend, integrality
@@ -97,9 +114,11 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     the plan's values (a convex QCQP): the distance of the MIP time to its limit.
     """
     check_semantics(semantics)
+    check_warm_start(warm_start)
     row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
            "horizon": scenario.horizon,
-           "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics}
+           "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
+           "warm_start": warm_start}
     try:
         inst = build(scenario, encoding, formulation, translate_time_limit, semantics)
     except TranslationTimeout as exc:
@@ -109,9 +128,11 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         return row
     row.update(size_row(inst))
     row["build_seconds"] = inst.build_seconds
-    res = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings)
+    ws = _warm_start(inst, solver, time_limit, settings, row) if wanted(warm_start, inst.fm.N) else None
+    res = _solve_from(inst, solver, time_limit, settings, ws)
     row.update(status=res.status, objective=res.objective, dual_bound=res.dual_bound, gap=res.gap,
-               solve_seconds=res.solve_seconds, nodes=res.nodes, root_bound=res.root_bound,
+               solve_seconds=res.solve_seconds + (ws.seconds if ws else 0.0), nodes=res.nodes,
+               root_bound=res.root_bound,
                solver_version=res.solver_version, message=res.message,
                trace=None, trace_ok=False, footsteps=None, plan_ok=None,
                solver_vars=res.extra.get("solver_vars"),
@@ -128,7 +149,8 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         row["status"] = Status.ERROR
         row["message"] = "solver reported optimal without a solution"
     if relaxation:
-        row.update(relaxation_row(inst, solver, time_limit, settings, row))
+        rel = ws.relaxation if ws is not None and ws.relaxation.status.proven else None
+        row.update(relaxation_row(inst, solver, time_limit, settings, row, rel))
     if floor and res.values is not None:
         row.update(floor_row(inst, solver, settings, res.values))
     return row
@@ -143,9 +165,33 @@ def floor_row(inst: Instance, solver: str, settings, values) -> dict:
             "floor_status": res.status}
 
 
-def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> dict:
-    """Relaxation strength: the relaxed model's optimum and the root bound, with their gaps."""
-    rel = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings, relax=True)
+def _warm_start(inst: Instance, solver: str, time_limit, settings, row: dict):
+    """Run the warm start and note it in the row."""
+    ws = warmstart.warm_start(inst, solver, time_limit, settings)
+    row.update(warmstart_seconds=ws.seconds, warmstart_objective=ws.objective,
+               warmstart_profile=ws.profile)
+    return ws
+
+
+def _solve_from(inst: Instance, solver: str, time_limit, settings, ws):
+    """The full solve, from the warm start's plan when there is one; the time limit covers
+    both. A backend that cannot take a first incumbent and stops at its limit with no plan
+    still returns the warm start's plan (a plan of this very model) as its incumbent."""
+    if ws is None:
+        return solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings)
+    left = None if time_limit is None else max(0.01, time_limit - ws.seconds)
+    res = solvers.solve(inst.model, solver, time_limit=left, settings=settings, initial=ws.values)
+    if res.values is None and ws.values is not None and res.status is Status.TIME_LIMIT:
+        res.values, res.objective = ws.values, ws.objective
+        res.gap = relative_gap(res.objective, res.dual_bound)
+    return res
+
+
+def relaxation_row(inst: Instance, solver: str, time_limit, settings, row, rel=None) -> dict:
+    """Relaxation strength: the relaxed model's optimum and the root bound, with their gaps
+    (``rel``: the relaxation already solved, e.g. by the warm start)."""
+    if rel is None:
+        rel = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings, relax=True)
     bound = {Status.OPTIMAL: rel.objective, Status.INFEASIBLE: math.inf}.get(rel.status)
     out = {"relaxation_bound": bound, "relaxation_status": rel.status,
            "relaxation_seconds": rel.solve_seconds,
@@ -215,14 +261,15 @@ def _gap_abs(r) -> float:
 
 def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMULATION,
             solver: str = DEFAULT_SOLVER, time_limit: float | None = None, settings: dict | None = None,
-            semantics: str = "ltlf") -> dict:
+            semantics: str = "ltlf", warm_start: str | bool = "auto") -> dict:
     """Solve the same instance with every encoding (default: every registered one);
     {'agree': bool, 'problems': [...], 'formula': ..., 'mission': ..., 'rows': [...]}."""
     encodings = list(ENCODINGS) if encodings is None else list(encodings)
     for e in encodings:
         check_encoding(e)
-    rows = [solve(scenario, e, formulation, solver, time_limit, settings, semantics=semantics)
-            for e in encodings]
+    check_warm_start(warm_start)
+    rows = [solve(scenario, e, formulation, solver, time_limit, settings, semantics=semantics,
+                  warm_start=warm_start) for e in encodings]
     ok, problems = agree(rows)
     return {"agree": ok, "problems": problems, "formula": scenario.formula,
             "mission": scenario.mission_label, "rows": rows}

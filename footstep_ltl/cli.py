@@ -12,7 +12,7 @@ import math
 import re
 import sys
 
-from . import api
+from . import api, warmstart
 from .encodings.footstep import DEFAULT_FORMULATION
 from .encodings.levers import LEVERS
 from .errors import InputError
@@ -74,6 +74,9 @@ def _instance_args(p, many_encodings=False):
     p.add_argument("--time-limit", type=_positive("--time-limit"), default=None, help="seconds per solve")
     p.add_argument("--semantics", default="ltlf", help="ltlf (finite traces, default) or stutter "
                    "(the last stance held forever: infinite-word LTL)")
+    p.add_argument("--warm-start", default="auto", choices=warmstart.MODES,
+                   help="a first plan with the heading fixed along a few profiles before the search: "
+                        f"auto (from horizon {warmstart.AUTO_HORIZON} on, default), on, off")
     p.add_argument("--json", action="store_true", help="print JSON instead of a summary")
 
 
@@ -125,7 +128,8 @@ def cmd_solve(args) -> int:
     api.check_encoding(args.encoding)
     api.check_semantics(args.semantics)
     solver = parse_solver(args.solver)
-    row = api.solve(sc, args.encoding, args.formulation, solver, args.time_limit, semantics=args.semantics)
+    row = api.solve(sc, args.encoding, args.formulation, solver, args.time_limit, semantics=args.semantics,
+                    warm_start=args.warm_start)
     if args.json:
         print(json.dumps(_clean(row)))
     else:
@@ -137,6 +141,10 @@ def cmd_solve(args) -> int:
         print(f"binaries {row.get('binaries')} (encoding {row.get('encoding_binaries')})  "
               f"continuous {row.get('continuous')}  constraints {row.get('constraints')}  "
               f"build {_fmt(row.get('build_seconds'), '.2f')} s  solve {_fmt(row.get('solve_seconds'), '.2f')} s")
+        if row.get("warmstart_seconds") is not None:
+            print(f"warm start {_fmt(row.get('warmstart_objective'), '.6f')} "
+                  f"(profile {row.get('warmstart_profile') or '-'}) in {row['warmstart_seconds']:.2f} s, "
+                  "included in the solve time")
         if row.get("trace"):
             if sc.contact_ordering:
                 print("feet  " + " ".join("L" if f == "left" else "R" for f in row["feet"]))
@@ -189,7 +197,8 @@ def cmd_compare(args) -> int:
     encs = _encoding_list(args.encodings)
     solver = parse_solver(args.solver)
     api.check_semantics(args.semantics)
-    out = api.compare(sc, encs, args.formulation, solver, args.time_limit, semantics=args.semantics)
+    out = api.compare(sc, encs, args.formulation, solver, args.time_limit, semantics=args.semantics,
+                      warm_start=args.warm_start)
     if args.json:
         print(json.dumps(_clean(out)))
     else:

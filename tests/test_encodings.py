@@ -113,7 +113,8 @@ def test_paper_formulation_keeps_every_row(until_small):
     assert min(paper.lb[i] for i, g in enumerate(paper.group) if g == "footstep") == -5.0
 
 
-LEVERS = ("tight+theta", "tight+prune", "tight+adj", "tight+mc", "tight+theta+prune+adj+mc")
+LEVERS = ("tight+theta", "tight+prune", "tight+adj", "tight+mc", "tight+theta+sector",
+          "tight+theta+prune+adj+mc", "tight+theta+prune+adj+mc+sector")
 
 
 @pytest.mark.parametrize("formula", ["R1 U R2", "F R4 & G !R3"])
@@ -137,7 +138,7 @@ def test_pruning_uses_only_bounds_the_model_implies():
                                 {"name": "R1", "box": [-0.5, 0.5, -0.5, 0.7]}]}, "wide")
     ref = api.solve(sc, "direct-tight", "paper", relaxation=False)
     assert ref["status"] == "optimal"
-    for lever in ("tight+prune", "tight+theta+prune+adj+mc"):
+    for lever in ("tight+prune", "tight+theta+prune+adj+mc", "tight+theta+prune+adj+mc+sector"):
         r = api.solve(sc, "direct-tight", lever, relaxation=False)
         assert r["status"] == "optimal" and abs(r["objective"] - ref["objective"]) < 1e-5
 

@@ -23,7 +23,7 @@ ALLOWED = {
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
 CORE = {"errors", "registry", "timelimit", "formula", "patterns", "scenario"}
-API = {"api", "verify"}
+API = {"api", "verify", "warmstart"}
 TOP = {"cli", "dataframes"}
 
 

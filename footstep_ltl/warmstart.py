@@ -1,0 +1,128 @@
+"""A first plan before the branch-and-bound: fix the heading, solve the rest, keep the best.
+
+The heading (which sin and cos segment each footstep's theta lies in) is what makes the model
+hard; with it fixed the rest (regions, the formula's indicators, the poses) is a small
+problem that the solver finishes in a fraction of the full search. ``warm_start`` tries a few
+heading profiles theta_0..theta_{N-1}, fixes every free footstep's S and C to the segments its
+theta lies in, solves each restricted model under a share of the time limit, and returns the
+best plan found. It is a plan of the full model (the fixings are bounds only), which the full
+solve then gets as its first incumbent: it never decides the answer, it only prunes sooner.
+
+The profiles, from the second fixed footstep's heading t1 to the goal's heading tg (clipped to
+the theta range), with n = ceil(|tg - t1| / max_turn) the fewest steps that turn that far:
+
+* ``relaxation``: theta of the continuous relaxation's optimum;
+* ``ramp``: theta linear in k from t1 to tg;
+* ``late``: t1, then the turn in the last n footsteps (walk first, turn at the end);
+* ``early``: the turn in the first n footsteps, then tg.
+
+Each profile's theta_k is clipped to footstep k's own theta range.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+import time
+
+from . import solvers
+from .encodings.geometry import COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE
+from .solvers import Status
+
+PROFILES = ("relaxation", "ramp", "late", "early")
+#: SCIP settings of the restricted solves: no cutting planes (the restricted models are small
+#: and their trees shallow; measured to halve the warm start's time on the paper scenarios)
+RESTRICTED_SETTINGS = {"separating/maxrounds": 0, "separating/maxroundsroot": 0}
+#: share of the time limit the warm start may use, and its cap in seconds
+BUDGET_SHARE, BUDGET_CAP = 0.2, 10.0
+#: ``auto`` warms up horizons from this length on: below it the whole search takes about as
+#: long as the profiles (paper's map A: N = 10 solves in about 2 s, N = 13 in about 12 s)
+AUTO_HORIZON = 12
+MODES = ("auto", "on", "off")
+
+
+def wanted(mode, horizon: int) -> bool:
+    """Does ``mode`` (auto, on, off, or a bool) ask for a warm start at this horizon?"""
+    if isinstance(mode, bool):
+        return mode
+    if mode not in MODES:
+        raise ValueError(f"unknown warm start {mode!r} (choose from {', '.join(MODES)})")
+    return mode == "on" or (mode == "auto" and horizon >= AUTO_HORIZON)
+
+
+@dataclass
+class WarmStart:
+    """The best restricted plan: its values (a solution of the full model) and where it came from."""
+
+    values: list[float] | None = None
+    objective: float | None = None
+    profile: str | None = None
+    seconds: float = 0.0
+    #: (profile, status, objective) of every restricted solve
+    tried: list = field(default_factory=list)
+    #: the continuous relaxation solved for the ``relaxation`` profile (reusable by the caller)
+    relaxation: object = None
+
+
+def heading_profiles(fm, relaxed_theta=None) -> dict[str, list[float]]:
+    """name -> theta_k for k = 0..N-1 (see the module docstring)."""
+    sc, N = fm.scenario, fm.N
+    t1 = sc.start_right[2]
+    tg = min(max(sc.goal[2], THETA_RANGE[0]), THETA_RANGE[1])
+    n = max(1, math.ceil(abs(tg - t1) / sc.max_turn - 1e-9))
+    out = {}
+    if relaxed_theta is not None:
+        out["relaxation"] = list(relaxed_theta)
+    out["ramp"] = [t1 + (tg - t1) * max(0, k - 1) / max(1, N - 2) for k in range(N)]
+    out["late"] = [t1 + (tg - t1) * min(1.0, max(0, k - (N - 1 - n)) / n) for k in range(N)]
+    out["early"] = [t1 + (tg - t1) * min(1.0, max(0, k - 1) / n) for k in range(N)]
+    return out
+
+
+def _segment(segments, theta: float) -> int:
+    return next(l for l, (lo, hi, _, _) in enumerate(segments) if lo - 1e-9 <= theta <= hi + 1e-9)
+
+
+def heading_fixings(fm, thetas) -> dict[int, float]:
+    """{variable index: 0 or 1} fixing S[., k] and C[., k] of every free footstep k >= 2 to the
+    segments of thetas[k], clipped to theta_k's bounds."""
+    m = fm.model
+    fix = {}
+    for k in range(2, fm.N):
+        iv = m.var_index(fm.theta[k])
+        t = min(max(thetas[k], m.lb[iv]), m.ub[iv])
+        for segs, B in ((SIN_SEGMENTS, fm.S), (COS_SEGMENTS, fm.C)):
+            chosen = _segment(segs, t)
+            for l, z in enumerate(B[k]):
+                fix[m.var_index(z)] = 1.0 if l == chosen else 0.0
+    return fix
+
+
+def warm_start(inst, solver: str, time_limit: float | None = None, settings=None) -> WarmStart:
+    """Solve the restricted models of every profile within the budget; the best plan found.
+    ``seconds`` is the CPU time spent (the backends run in this process)."""
+    t_start = time.process_time()
+    budget = BUDGET_CAP if time_limit is None else min(BUDGET_CAP, BUDGET_SHARE * time_limit)
+    fm, m = inst.fm, inst.model
+    out = WarmStart()
+    rel = solvers.solve(m, solver, time_limit=budget, settings=settings, relax=True)
+    out.relaxation = rel
+    theta = ([fm.theta[k].value(rel.values) for k in range(fm.N)]
+             if rel.status is Status.OPTIMAL and rel.values is not None else None)
+    profiles = list(heading_profiles(fm, theta).items())
+    sub = dict(settings or {})
+    if solvers.accepts_settings(solver, "scip"):
+        sub.update(RESTRICTED_SETTINGS)
+    seen = set()
+    for i, (name, thetas) in enumerate(profiles):
+        fix = heading_fixings(fm, thetas)
+        key = tuple(sorted(fix.items()))
+        left = budget - (time.process_time() - t_start)
+        if key in seen or left <= 0.05:
+            continue
+        seen.add(key)
+        res = solvers.solve(m.fixed(fix), solver, time_limit=left / (len(profiles) - i), settings=sub or None)
+        out.tried.append((name, str(res.status), res.objective))
+        if res.values is not None and (out.objective is None or res.objective < out.objective):
+            out.values, out.objective, out.profile = res.values, res.objective, name
+    out.seconds = time.process_time() - t_start
+    return out
