@@ -43,7 +43,7 @@ class Suite:
     skipped_solvers: list = field(default_factory=list)  # optional anchors not installed
 
 
-_SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
+_SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "seeds", "time_limit", "solver",
                "solvers", "settings", "cases", "cross", "floor"}
 _CASE_KEYS = {"name", "scenario", "formula", "horizon", "horizons", "goal", "encodings",
               "formulations", "generator", "time_limit", "settings"}
@@ -58,8 +58,11 @@ def _within(where: str, exc: InputError) -> InputError:
     return InputError(f"{where}: {exc}") if exc.param else exc
 
 
-def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = None) -> Suite:
-    """A suite by name (bench/suites/NAME.toml) or path, expanded into runs."""
+def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = None,
+               seeds: int | None = None, command: str = "") -> Suite:
+    """A suite by name (bench/suites/NAME.toml) or path, expanded into runs: each repeated
+    with solver seeds 0..seeds-1 (the suite's ``seeds``, default 1) and ``repeat`` times
+    (clock repeats of the same path); ``command`` is recorded in every row."""
     p = Path(spec)
     if not p.exists():
         p = suite_dir() / f"{spec}.toml"
@@ -78,16 +81,21 @@ def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = 
     if "cross" in data:
         return Suite(name, data.get("description", ""), [], "cross", data["cross"])
     reps = repeat if repeat is not None else int(data.get("repeat", 1))
+    nseeds = seeds if seeds is not None else int(data.get("seeds", 1))
+    if nseeds < 1:
+        raise InputError(f"{where}: seeds must be at least 1, got {nseeds}")
     tl = time_limit if time_limit is not None else data.get("time_limit")
     chosen, skipped = _solvers(data, where)
     runs = []
     for i, case in enumerate(data.get("cases", [])):
         try:
-            runs += _case_runs(name, data, case, f"{where}: cases[{i}]", reps, tl, chosen)
+            runs += _case_runs(name, data, case, f"{where}: cases[{i}]", (reps, nseeds), tl, chosen)
         except InputError as exc:
             raise _within(f"{where}: cases[{i}]", exc) from None
     if not runs:
         raise InputError(f"{where}: the suite has no cases")
+    for r in runs:
+        r.command = command
     return Suite(name, data.get("description", ""), runs, skipped_solvers=skipped)
 
 
@@ -105,9 +113,11 @@ def _solvers(data: dict, where: str) -> tuple[list[str], list[str]]:
     return chosen, skipped
 
 
-def _case_runs(suite: str, data: dict, case: dict, where: str, reps: int, tl, chosen) -> list[Run]:
-    """The runs of one [[cases]] entry; repeats outermost, so configurations are measured side
-    by side in every round."""
+def _case_runs(suite: str, data: dict, case: dict, where: str, rounds: tuple[int, int], tl,
+               chosen) -> list[Run]:
+    """The runs of one [[cases]] entry, ``rounds`` = (repeats, seeds); repeats and seeds
+    outermost, so configurations are measured side by side in every round."""
+    reps, nseeds = rounds
     unknown = sorted(set(case) - _case_keys())
     if unknown:
         raise InputError(f"{where}: unknown key(s): {', '.join(unknown)}")
@@ -120,9 +130,9 @@ def _case_runs(suite: str, data: dict, case: dict, where: str, reps: int, tl, ch
     settings = {**data.get("settings", {}), **case.get("settings", {})}
     return [Run(suite=suite, case=cname, encoding=e, formulation=form, repeat=rep, solver=solver,
                 scenario_data=sc.to_dict(), time_limit=case.get("time_limit", tl), settings=dict(settings),
-                floor=bool(data.get("floor", False)))
+                floor=bool(data.get("floor", False)), solver_seed=seed)
             for sc, cname in _expand_case(case, where)
-            for rep in range(reps) for form in forms for solver in chosen for e in encs]
+            for rep in range(reps) for seed in range(nseeds) for form in forms for solver in chosen for e in encs]
 
 
 def _expand_case(case: dict, where: str):
@@ -155,11 +165,12 @@ def execute(run: Run) -> dict:
     if not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
         settings = None  # SCIP parameters mean nothing to this backend
     row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
-                    settings=settings, floor=run.floor, semantics=run.semantics)
+                    settings=settings, floor=run.floor, semantics=run.semantics, seed=run.solver_seed)
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat}
     meta.update(machine())
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
-                solver_name=run.solver, settings=str(run.settings or {}), scenario_data=run.scenario_data)
+                solver_name=run.solver, settings=str(run.settings or {}), scenario_data=run.scenario_data,
+                command=run.command)
     return {**meta, **row}
 
 

@@ -7,7 +7,8 @@ from typing import ClassVar
 
 @dataclass
 class Run:
-    """One (case, encoding, formulation, solver, repeat) of a suite or a cross-check.
+    """One (case, encoding, formulation, solver, repeat, solver seed) of a suite or a
+    cross-check.
 
     ``scenario_data`` is the instance in the scenario file format (so that processes and Dask
     workers rebuild it without files); ``settings`` are solver settings in the suites' dialect
@@ -24,12 +25,18 @@ class Run:
     settings: dict = field(default_factory=dict)
     floor: bool = False
     semantics: str = "ltlf"
+    #: the seed of a cross-check's random formulas
     seed: int | None = None
+    #: the solver's random seeds (0: its default path; None: not set, as in cross-checks)
+    solver_seed: int | None = None
     #: how it was run: local processes (an int), or "dask:ADDRESS"
     jobs: int | str = 1
+    #: the command that started the run, for the reports
+    command: str = ""
 
     #: the columns that identify a run in a table (for --resume)
-    KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "repeat")
+    KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "repeat", "solver_seed")
 
     def key(self) -> tuple[str, ...]:
-        return tuple(str(getattr(self, k)) for k in self.KEY)
+        """The KEY columns as a table holds them (text; an empty cell for None)."""
+        return tuple("" if getattr(self, k) is None else str(getattr(self, k)) for k in self.KEY)

@@ -16,7 +16,7 @@ import pandas as pd
 from .runs import Run
 
 #: columns stored as JSON text in CSV
-JSON_COLUMNS = ("trace", "feet", "footsteps", "scenario_data", "problems")
+JSON_COLUMNS = ("trace", "feet", "footsteps", "scenario_data", "problems", "incumbent_trace", "dual_trace")
 
 #: identity of a run, for --resume
 KEY_COLUMNS = Run.KEY
@@ -108,6 +108,8 @@ def done_keys(path: str | Path) -> set[tuple]:
     if not p.exists() or p.stat().st_size == 0:
         return set()
     df = pd.read_csv(p, usecols=lambda c: c in KEY_COLUMNS, dtype=str, keep_default_na=False)
+    if "solver_seed" not in df.columns and len(df.columns):
+        df["solver_seed"] = "0"  # a table from before seeds: SCIP's default path is seed 0
     if not all(c in df.columns for c in KEY_COLUMNS):
         return set()
     return set(map(tuple, df[list(KEY_COLUMNS)].itertuples(index=False, name=None)))

@@ -6,6 +6,7 @@ import itertools
 import math
 import time
 
+from . import anytime
 from . import automata  # noqa: F401  (registers the product encodings)
 from . import formula as fl
 from . import solvers
@@ -87,8 +88,13 @@ def size_row(inst: Instance) -> dict:
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
           solver: str = DEFAULT_SOLVER, time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = 60.0,
-          relaxation: bool = True, floor: bool = False, semantics: str = "ltlf") -> dict:
+          relaxation: bool = True, floor: bool = False, semantics: str = "ltlf",
+          seed: int | None = None) -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
+
+    ``seed`` selects the solver's random seeds (0: its default path). The row carries the
+    solver's effort where the backend reports it (:data:`EFFORT_COLUMNS`) and the anytime
+    figures of the solve (:func:`anytime_row`).
 
     With ``relaxation`` the row also carries the continuous relaxation's optimum of exactly
     the model the solver got (every binary relaxed to [0, 1], same backend, integrality
@@ -108,7 +114,10 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         return row
     row.update(size_row(inst))
     row["build_seconds"] = inst.build_seconds
-    res = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings)
+    res = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings, seed=seed)
+    row["solver_seed"] = seed
+    row.update({k: res.extra.get(k) for k in EFFORT_COLUMNS})
+    row.update(anytime_row(inst, semantics, res))
     row.update(status=res.status, objective=res.objective, dual_bound=res.dual_bound, gap=res.gap,
                solve_seconds=res.solve_seconds, nodes=res.nodes, root_bound=res.root_bound,
                solver_version=res.solver_version, message=res.message,
@@ -131,6 +140,40 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     if floor and res.values is not None:
         row.update(floor_row(inst, solver, settings, res.values))
     return row
+
+
+#: the effort columns a backend may report in ``SolveResult.extra`` (None where it does not)
+EFFORT_COLUMNS = ("presolved_vars", "presolved_binaries", "presolved_integers", "presolved_constraints",
+                  "lp_iterations", "root_lp_iterations", "presolve_seconds", "root_seconds", "tree_seconds",
+                  "scip_primal_dual_integral", "dual_trace")
+
+
+def first_verified(inst: Instance, semantics: str, incumbents) -> tuple | None:
+    """The first of the solver's improving solutions whose plan passes the verifier:
+    (time, objective), or None."""
+    for t, z, values in incumbents:
+        poses, trace, feet = extract_plan(inst.fm, values)
+        if verify(inst.scenario, inst.formula, poses, trace, z, feet, semantics)["plan_ok"]:
+            return t, z
+    return None
+
+
+def anytime_row(inst: Instance, semantics: str, res) -> dict:
+    """The solve's anytime behaviour from its incumbents: the trace ``[[t, objective], ...]``,
+    the number of improving solutions, the time of the first verified plan, the time to
+    within 1 % of the final objective, and the primal integral against the final objective
+    (Berthold 2013) up to the end of the solve. None where the backend reports no incumbents."""
+    if not res.incumbents:
+        return dict.fromkeys(("incumbent_trace", "improving_solutions", "first_plan_seconds",
+                              "first_plan_objective", "within_1pct_seconds", "primal_integral"))
+    trace = anytime.rounded([(t, z) for t, z, _ in res.incumbents])
+    first = first_verified(inst, semantics, res.incumbents)
+    final = res.objective if res.objective is not None else trace[-1][1]
+    return {"incumbent_trace": trace, "improving_solutions": len(trace),
+            "first_plan_seconds": first[0] if first else None,
+            "first_plan_objective": first[1] if first else None,
+            "within_1pct_seconds": anytime.time_within(trace, final),
+            "primal_integral": anytime.primal_integral(trace, final, res.solve_seconds)}
 
 
 def floor_row(inst: Instance, solver: str, settings, values) -> dict:

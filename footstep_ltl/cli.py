@@ -247,7 +247,7 @@ def cmd_cross(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import harness
     from .bench.table import read, write_parquet
-    suite = harness.load_suite(args.suite, args.repeat, args.time_limit)
+    suite = harness.load_suite(args.suite, args.repeat, args.time_limit, args.seeds, _command(args))
     if suite.kind == "cross":
         c = suite.cross
         from .bench.cross import cross
@@ -277,6 +277,12 @@ def cmd_bench(args) -> int:
     if bad:
         return EXIT_DISAGREE
     return _exit_for(rows)
+
+
+def _command(args) -> str:
+    """The command line that was run, as a shell would take it back."""
+    import shlex
+    return " ".join(["footstep-ltl"] + [shlex.quote(a) for a in getattr(args, "argv", [])])
 
 
 def cmd_reach(args) -> int:
@@ -348,7 +354,9 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="run a benchmark suite (bench/suites/NAME.toml)")
     b.add_argument("suite")
     b.add_argument("--out", help="CSV table (default results/SUITE.csv)")
-    b.add_argument("--repeat", type=_int_at_least("--repeat", 1))
+    b.add_argument("--repeat", type=_int_at_least("--repeat", 1), help="clock repeats of each run (same path)")
+    b.add_argument("--seeds", type=_int_at_least("--seeds", 1),
+                   help="run each configuration with solver seeds 0..K-1 (default: the suite's seeds, or 1)")
     b.add_argument("--time-limit", type=_positive("--time-limit"))
     b.add_argument("--jobs", type=_int_at_least("--jobs", 1), default=1,
                    help="parallel local processes (timings then disturb each other)")
@@ -393,7 +401,9 @@ def _flag_message(exc: InputError, parser, args) -> str:
 def main(argv=None) -> int:
     parser, args = build_parser(), None
     try:
+        argv = sys.argv[1:] if argv is None else list(argv)
         args = parser.parse_args(argv)
+        args.argv = argv
         if not getattr(args, "func", None):
             raise InputError("give a command: " + ", ".join(parser._subparsers._group_actions[0].choices))
         return args.func(args)

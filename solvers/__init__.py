@@ -9,7 +9,7 @@ from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
 
 discover(__name__, __path__)
 
-DEFAULT_SOLVER = "scip"
+from ..status import DEFAULT_SOLVER  # noqa: E402
 
 
 def usages() -> str:
@@ -39,11 +39,13 @@ def accepts_settings(spec: str, dialect: str) -> bool:
 
 
 def solve(model, solver: str = DEFAULT_SOLVER, time_limit: float | None = None, relax: bool = False,
-          settings: dict | None = None, initial=None) -> SolveResult:
-    """Solve a model description with the backend of ``solver``."""
+          settings: dict | None = None, initial=None, seed: int | None = None) -> SolveResult:
+    """Solve a model description with the backend of ``solver``; ``seed`` reaches the backend
+    only when given (a backend written before seeds existed still runs unseeded)."""
     cls = backend_class(solver)
+    extra = {} if seed is None else {"seed": seed}
     return cls(solver.partition(":")[2]).solve(model, time_limit=time_limit, relax=relax,
-                                                settings=settings, initial=initial)
+                                                settings=settings, initial=initial, **extra)
 
 
 __all__ = ["SOLVERS", "Backend", "SolveResult", "Status", "relative_gap", "parse_solver", "usages",

@@ -8,43 +8,10 @@ takes for ``--solver NAME`` (or ``NAME:ARG``), the suites and the harness to use
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import StrEnum
 import math
 
 from ..registry import Registry
-
-
-class Status(StrEnum):
-    """What a solve ended with. A ``str``: tables and JSON write its value ("optimal", ...)."""
-
-    OPTIMAL = "optimal"
-    INFEASIBLE = "infeasible"
-    TIME_LIMIT = "time_limit"
-    #: a free solver licence refused the instance's size: no answer at all
-    LICENCE_LIMIT = "licence_limit"
-    #: the solver failed, or a plan failed verification
-    ERROR = "error"
-
-    @property
-    def proven(self) -> bool:
-        """The solver proved its answer: optimality or infeasibility."""
-        return self in (Status.OPTIMAL, Status.INFEASIBLE)
-
-    @property
-    def has_plan(self) -> bool:
-        """A plan is promised: an optimal status without one is an error. (A time-limited
-        result may carry its incumbent too, but need not.)"""
-        return self is Status.OPTIMAL
-
-    @property
-    def limited(self) -> bool:
-        """A limit stopped the solve without a proof (time, or a licence's size)."""
-        return self in (Status.TIME_LIMIT, Status.LICENCE_LIMIT)
-
-    @property
-    def answered(self) -> bool:
-        """The solver looked at the instance (a licence refusal says nothing about it)."""
-        return self is not Status.LICENCE_LIMIT
+from ..status import Status  # noqa: F401  (re-exported: the solvers' outcome)
 
 
 @dataclass
@@ -60,7 +27,11 @@ class SolveResult:
     solver_version: str = ""
     root_bound: float | None = None
     message: str = ""
+    #: solver-specific figures that become table columns (effort, presolved sizes, traces)
     extra: dict = field(default_factory=dict)
+    #: the improving solutions in the order found: (time in seconds, objective, values), on
+    #: the solver's clock from the start of the solve; empty where the backend cannot see them
+    incumbents: list = field(default_factory=list)
 
     def __post_init__(self):
         self.status = Status(self.status)
@@ -99,5 +70,8 @@ class Backend:
         return cls.name
 
     def solve(self, model, time_limit: float | None = None, relax: bool = False,
-              settings: dict | None = None, initial: list[float] | None = None) -> SolveResult:
+              settings: dict | None = None, initial: list[float] | None = None,
+              seed: int | None = None) -> SolveResult:
+        """Solve ``model``. ``seed`` (passed only when a run sets one) selects the solver's
+        random seeds: 0 is the solver's default path; a backend without seeds may ignore it."""
         raise NotImplementedError  # pragma: no cover - interface

@@ -93,7 +93,22 @@ CPLEX_PARAMS = {"mip.tolerances.mipgap": 1e-6, "simplex.tolerances.feasibility":
                 "threads": 1}
 
 
-def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: bool = False) -> SolveResult:
+def _seeded(name: str, kwargs: dict, seed: int | None) -> dict:
+    """The solver's own seed parameter where it has one: CPLEX ``randomseed``, Gurobi
+    ``Seed``, SCIP ``randomization/randomseedshift``; seed 0 (or None) keeps the default."""
+    if not seed:
+        return kwargs
+    if name == "CPLEX":
+        kwargs["cplex_params"]["randomseed"] = int(seed)
+    elif name == "GUROBI":
+        kwargs["Seed"] = int(seed)
+    elif name == "SCIP":
+        kwargs.setdefault("scip_params", {})["randomization/randomseedshift"] = int(seed)
+    return kwargs
+
+
+def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: bool = False,
+          seed: int | None = None) -> SolveResult:
     import cvxpy as cp
 
     name = solver.upper()
@@ -113,6 +128,7 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
             kwargs["TimeLimit"] = float(time_limit)
         elif name in ("CLARABEL", "ECOS", "SCS"):
             pass
+    kwargs = _seeded(name, kwargs, seed)
     try:
         prob.solve(solver=name, **kwargs)
     except Exception as exc:  # solver errors surface as several exception types
@@ -167,5 +183,5 @@ class CvxpyBackend(Backend):
                              f"(installed: {', '.join(cp.installed_solvers())})", "solver")
         return f"cvxpy:{name}"
 
-    def solve(self, model, time_limit=None, relax=False, settings=None, initial=None) -> SolveResult:
-        return solve(model, self.arg, time_limit=time_limit, relax=relax)
+    def solve(self, model, time_limit=None, relax=False, settings=None, initial=None, seed=None) -> SolveResult:
+        return solve(model, self.arg, time_limit=time_limit, relax=relax, seed=seed)

@@ -9,8 +9,10 @@ import sys
 import tempfile
 
 import pyscipopt
+from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 from pyscipopt.scip import ExprCons
 
+from .. import anytime
 from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
 
 #: settings measured on this model: the mpec heuristic and the aggregation separator cost more
@@ -59,6 +61,63 @@ def _filtered_stderr():
                 os.write(fd, b"\n".join(kept) + b"\n")
 
 
+def seed_settings(seed: int | None) -> dict:
+    """SCIP's parameters for a run with seed ``seed``: 0 (or None) is SCIP's default path; a
+    seed s >= 1 shifts every random seed by s (``randomization/randomseedshift``) and permutes
+    the constraints and the variables with permutation seed s."""
+    if not seed:
+        return {}
+    return {"randomization/randomseedshift": int(seed), "randomization/permutationseed": int(seed),
+            "randomization/permuteconss": True, "randomization/permutevars": True}
+
+
+class _Trace(Eventhdlr):
+    """Records, on SCIP's clock: every improving solution (time, objective, values), the dual
+    bound whenever a solved node changes it, and the end of the root node."""
+
+    def __init__(self, xs):
+        self.xs = xs
+        self.incumbents: list[tuple[float, float, list[float]]] = []
+        self.dual: list[list[float]] = []
+        self.root: tuple[float, int] | None = None  # (time, LP iterations) when the root was solved
+
+    def eventinit(self):
+        for ev in (SCIP_EVENTTYPE.BESTSOLFOUND, SCIP_EVENTTYPE.NODESOLVED):
+            self.model.catchEvent(ev, self)
+
+    def eventexit(self):
+        for ev in (SCIP_EVENTTYPE.BESTSOLFOUND, SCIP_EVENTTYPE.NODESOLVED):
+            self.model.dropEvent(ev, self)
+
+    def eventexec(self, event):
+        m = self.model
+        t = m.getSolvingTime()
+        if event.getType() == SCIP_EVENTTYPE.BESTSOLFOUND:
+            sol = m.getBestSol()
+            self.incumbents.append((t, m.getSolObjVal(sol), [m.getSolVal(sol, v) for v in self.xs]))
+            return
+        if self.root is None:
+            self.root = (t, m.getNLPIterations())
+        db = m.getDualbound()
+        if not m.isInfinity(abs(db)) and (not self.dual or db != self.dual[-1][1]):
+            self.dual.append([t, db])
+
+
+def _effort(s, trace: _Trace, sizes: dict) -> dict:
+    """What the clock cannot blur: nodes, LP iterations, the presolved problem's size, and
+    the time in presolve, at the root and in the tree (SCIP's clock)."""
+    total, pre = s.getSolvingTime(), s.getPresolvingTime()
+    root_end, root_iters = trace.root if trace.root else (total, s.getNLPIterations())
+    db = s.getDualbound()
+    if not s.isInfinity(abs(db)) and (not trace.dual or trace.dual[-1][1] != db):
+        trace.dual.append([total, db])  # the bound at the end (a root that closes fires no change)
+    return {**sizes, "lp_iterations": s.getNLPIterations(), "root_lp_iterations": root_iters,
+            "presolve_seconds": pre, "root_seconds": max(0.0, root_end - pre),
+            "tree_seconds": max(0.0, total - root_end),
+            "scip_primal_dual_integral": s.getPrimalDualIntegral(),
+            "dual_trace": anytime.thin(anytime.rounded(trace.dual))}
+
+
 def version() -> str:
     return f"SCIP {pyscipopt.Model().version()} (pyscipopt {pyscipopt.__version__})"
 
@@ -91,13 +150,15 @@ def to_scip(model, relax: bool = False):
 
 
 def solve(model, time_limit: float | None = None, settings: dict | None = None,
-          relax: bool = False, initial: list[float] | None = None) -> SolveResult:
+          relax: bool = False, initial: list[float] | None = None, seed: int | None = None) -> SolveResult:
     """Solve with SCIP. ``settings`` are SCIP parameters, plus ``branch_priority``: a dict
-    {variable group: priority} (e.g. {"H": 10}) passed to chgVarBranchPriority."""
+    {variable group: priority} (e.g. {"H": 10}) passed to chgVarBranchPriority. ``seed``: see
+    :func:`seed_settings`. The result's ``incumbents`` are SCIP's improving solutions and its
+    ``extra`` the effort (:func:`_effort`)."""
     s, xs = to_scip(model, relax=relax)
     settings = dict(settings or {})
     prio = settings.pop("branch_priority", None)
-    for key, val in {**DEFAULT_SETTINGS, **settings}.items():
+    for key, val in {**DEFAULT_SETTINGS, **seed_settings(seed), **settings}.items():
         s.setParam(key, val)
     if prio and not relax:
         for v, g, t in zip(xs, model.group, model.vtype):
@@ -111,13 +172,19 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
             s.setSolVal(sol, v, val)
         s.addSol(sol, free=True)
     sizes = {"solver_vars": s.getNVars(), "solver_constraints": s.getNConss()}
+    trace = _Trace(xs)
+    s.includeEventhdlr(trace, "incumbents", "improving solutions and dual bounds over time")
     with _filtered_stderr():
+        s.presolve()  # the same path as optimize() alone; the presolved sizes are read here
+        sizes.update(presolved_vars=s.getNVars(), presolved_binaries=s.getNBinVars(),
+                     presolved_integers=s.getNIntVars(), presolved_constraints=s.getNConss())
         s.optimize()
     raw = s.getStatus()
     status = _STATUS.get(raw, Status.ERROR)
     res = SolveResult(status=status, solver="scip", solver_version=version(),
                       solve_seconds=s.getSolvingTime(), nodes=s.getNNodes(),
-                      message="" if status != Status.ERROR else f"SCIP status {raw}", extra=sizes)
+                      message="" if status != Status.ERROR else f"SCIP status {raw}",
+                      extra=_effort(s, trace, sizes), incumbents=trace.incumbents)
     if s.getNSols() > 0 and status != Status.INFEASIBLE:
         best = s.getBestSol()
         res.values = [s.getSolVal(best, v) for v in xs]
@@ -144,5 +211,5 @@ class ScipBackend(Backend):
     usage = "scip"
     settings_dialect = "scip"
 
-    def solve(self, model, time_limit=None, relax=False, settings=None, initial=None) -> SolveResult:
-        return solve(model, time_limit=time_limit, settings=settings, relax=relax, initial=initial)
+    def solve(self, model, time_limit=None, relax=False, settings=None, initial=None, seed=None) -> SolveResult:
+        return solve(model, time_limit=time_limit, settings=settings, relax=relax, initial=initial, seed=seed)

@@ -22,7 +22,7 @@ ALLOWED = {
     "bench": {"core", "encodings", "automata", "solvers", "api", "bench"},
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
-CORE = {"errors", "registry", "timelimit", "formula", "scenario"}
+CORE = {"errors", "registry", "timelimit", "formula", "scenario", "status", "anytime"}
 API = {"api", "verify"}
 TOP = {"cli", "dataframes"}
 

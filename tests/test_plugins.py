@@ -38,8 +38,8 @@ PLUGINS = {
             name = "scip-echo"
             usage = "scip-echo"
 
-            def solve(self, model, time_limit=None, relax=False, settings=None, initial=None):
-                res = super().solve(model, time_limit, relax, settings, initial)
+            def solve(self, model, time_limit=None, relax=False, settings=None, initial=None, seed=None):
+                res = super().solve(model, time_limit, relax, settings, initial, seed)
                 res.message = "settings " + ",".join(sorted(settings or {}))
                 return res
     ''',

@@ -1,0 +1,42 @@
+"""What a solve ended with, and the default solver's name: the vocabulary shared by the
+solvers, the API and the tables. It imports nothing, so that code reading a saved table (the
+figures, the summaries, the report) runs where no solver is installed."""
+from __future__ import annotations
+
+from enum import StrEnum
+
+#: the solver spec used when none is named
+DEFAULT_SOLVER = "scip"
+
+
+class Status(StrEnum):
+    """What a solve ended with. A ``str``: tables and JSON write its value ("optimal", ...)."""
+
+    OPTIMAL = "optimal"
+    INFEASIBLE = "infeasible"
+    TIME_LIMIT = "time_limit"
+    #: a free solver licence refused the instance's size: no answer at all
+    LICENCE_LIMIT = "licence_limit"
+    #: the solver failed, or a plan failed verification
+    ERROR = "error"
+
+    @property
+    def proven(self) -> bool:
+        """The solver proved its answer: optimality or infeasibility."""
+        return self in (Status.OPTIMAL, Status.INFEASIBLE)
+
+    @property
+    def has_plan(self) -> bool:
+        """A plan is promised: an optimal status without one is an error. (A time-limited
+        result may carry its incumbent too, but need not.)"""
+        return self is Status.OPTIMAL
+
+    @property
+    def limited(self) -> bool:
+        """A limit stopped the solve without a proof (time, or a licence's size)."""
+        return self in (Status.TIME_LIMIT, Status.LICENCE_LIMIT)
+
+    @property
+    def answered(self) -> bool:
+        """The solver looked at the instance (a licence refusal says nothing about it)."""
+        return self is not Status.LICENCE_LIMIT
