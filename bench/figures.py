@@ -7,12 +7,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
-from ..api import ENCODINGS  # noqa: E402
-from ..scenario import from_dict  # noqa: E402
-from ..solvers import Status  # noqa: E402
-from .plot import draw_plan  # noqa: E402
+from ..status import Status  # noqa: E402
+from . import stats  # noqa: E402
+from .stats import with_configs  # noqa: E402
 from .table import read  # noqa: E402
 
 WIDTH = 3.5  # inches: one IEEE column
@@ -23,16 +24,20 @@ plt.rcParams.update({"font.size": 7, "axes.labelsize": 7, "legend.fontsize": 6,
                      "xtick.labelsize": 6, "ytick.labelsize": 6, "axes.titlesize": 7})
 
 
-def _marker(encoding: str) -> str:
-    order = list(ENCODINGS)
+def _marker(encoding: str, order: list[str]) -> str:
     return MARKERS[order.index(encoding) % len(MARKERS)] if encoding in order else "."
 
 
-def _configs(df) -> list[tuple[str, str]]:
+def _encodings(df) -> list[str]:
+    """The encodings in the order of the table (the harness runs them in registry order)."""
+    return list(dict.fromkeys(df["encoding"].astype(str)))
+
+
+def _configs(df, order: list[str] | None = None) -> list[tuple[str, str]]:
     """The series of the figures: (configuration label, its encoding), in a stable order:
-    encodings in registry order, then as they appear in the table."""
+    encodings in table order, then configurations as they appear."""
     enc = df.groupby("config", sort=False)["encoding"].first()
-    order = list(ENCODINGS)
+    order = order or _encodings(df)
     seen = list(enc.index)
 
     def key(c):
@@ -40,27 +45,13 @@ def _configs(df) -> list[tuple[str, str]]:
     return [(c, enc[c]) for c in sorted(seen, key=key)]
 
 
-def with_configs(df):
-    """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
-    formulation and the solver where the table has several of them."""
-    df = df[df["status"].map(lambda s: Status(s).answered)].copy()
-    parts = [df["encoding"].astype(str)]
-    for col in ("formulation", "solver"):
-        if col in df.columns and df[col].nunique() > 1:
-            parts.append(df[col].astype(str))
-    label = parts[0]
-    for p in parts[1:]:
-        label = label + " " + p
-    df["config"] = label
-    return df
-
-
 def _save(fig, out: Path, name: str) -> list[Path]:
     paths = []
     fig.tight_layout()
     for ext in ("png", "pdf"):
         p = out / f"{name}.{ext}"
-        fig.savefig(p, dpi=200)
+        # no creation date in the PDF: the same table draws the same files
+        fig.savefig(p, dpi=200, metadata={"CreationDate": None} if ext == "pdf" else None)
         paths.append(p)
     plt.close(fig)
     return paths
@@ -89,11 +80,12 @@ def _series(df):
 def _versus_horizon(df, out, column, name, ylabel, logy):
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
     series = _series(df)
+    order = _encodings(df)
     for j, (fam, d0) in enumerate(series):
-        for e, enc in _configs(d0):
+        for e, enc in _configs(d0, order):
             d = d0[d0["config"] == e].groupby("horizon")[column].median()
             label = e if len(series) == 1 else f"{e} ({fam})"
-            ax.plot(d.index, d.values, marker=_marker(enc), ms=3, lw=0.8,
+            ax.plot(d.index, d.values, marker=_marker(enc, order), ms=3, lw=0.8,
                     ls=("-", "--", ":", "-.")[j % 4], label=label)
             if column == "solve_seconds":
                 lim = d0[(d0["config"] == e) & (d0["status"] == Status.TIME_LIMIT)]
@@ -117,7 +109,97 @@ def cactus(df, out):
         t = np.sort(df[(df["config"] == e) & proven]["solve_seconds"].to_numpy())
         if len(t):
             ax.step(t, np.arange(1, len(t) + 1), where="post", lw=0.9, label=e)
-    return _finish(fig, ax, out, "cactus", "time limit (s, CPU)", "instances solved", logx=True)
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    return _finish(fig, ax, out, "cactus", "time limit (s, CPU)", "runs solved", logx=True)
+
+
+#: the clock's resolution: times below it count as it in the performance profile's ratios
+PROFILE_FLOOR = 0.01
+
+
+def performance_profile(df, out):
+    """Dolan and More's performance profile over the runs (instance x seed): for each
+    configuration the fraction of runs it proved within a factor tau of the fastest
+    configuration on that run; a run it did not prove never counts."""
+    rn = stats.runs(df)
+    wide = rn.pivot_table(index=list(stats.PAIR_BY), columns="config", values="time", aggfunc="median")
+    solved = rn.pivot_table(index=list(stats.PAIR_BY), columns="config", values="solved", aggfunc="min")
+    t = wide.clip(lower=PROFILE_FLOOR).where(solved.astype(bool))
+    ratio = t.div(t.min(axis=1), axis=0)
+    fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+    finite = ratio.stack().dropna()
+    top = max(2.0, float(finite.max()) * 1.2) if len(finite) else 2.0
+    for e, enc in _configs(df):
+        if e not in ratio.columns:
+            continue
+        r = np.sort(ratio[e].dropna().to_numpy())
+        xs = np.concatenate([[1.0], r, [top]])
+        ys = np.concatenate([[0.0], np.arange(1, len(r) + 1), [len(r)]]) / len(ratio)
+        ax.step(xs, ys, where="post", lw=0.9, label=e, marker=_marker(enc, _encodings(df)), ms=2, markevery=[-1])
+    ax.set_xscale("log", base=2)
+    ax.set_ylim(0, 1.02)
+    return _finish(fig, ax, out, "performance-profile", "tau: time within a factor of the fastest",
+                   f"fraction of {len(ratio)} runs proved")
+
+
+def variability(df, out):
+    """Per instance, the spread over seeds: each seed's time and nodes as a point, per encoding
+    side by side (x: time limit reached)."""
+    cases = list(dict.fromkeys(df["case"]))
+    configs = _configs(df)
+    fig, axes = plt.subplots(2, 1, figsize=(WIDTH * max(1.0, len(cases) / 5), 4.0), sharex=True)
+    width = 0.8 / max(1, len(configs))
+    for j, (e, enc) in enumerate(configs):
+        d = df[df["config"] == e]
+        x = np.array([cases.index(c) for c in d["case"]]) - 0.4 + (j + 0.5) * width
+        lim = ~d["status"].map(lambda s: Status(s).proven).to_numpy()
+        for ax, col in zip(axes, ("solve_seconds", "nodes")):
+            y = d[col].to_numpy(dtype=float)
+            ax.plot(x[~lim], y[~lim], _marker(enc, _encodings(df)), ms=2.5, ls="none", color=f"C{j}",
+                    label=e if col == "solve_seconds" else None, alpha=0.8)
+            ax.plot(x[lim], y[lim], "x", ms=3, color=f"C{j}")
+    for ax, lab in zip(axes, ("solve time (s, CPU)", "nodes")):
+        ax.set_yscale("log")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3, which="both", axis="y")
+    axes[1].set_xticks(range(len(cases)), cases, rotation=35, ha="right")
+    axes[0].legend(ncol=2, fontsize=5)
+    axes[0].set_title("one point per seed (x: stopped at the time limit)")
+    return _save(fig, out, "variability")
+
+
+def _steps(trace, end):
+    """A trace as a step function up to ``end``: (times, values)."""
+    ts = [float(t) for t, _ in trace] + [end]
+    vs = [float(v) for _, v in trace]
+    return ts, vs + vs[-1:]
+
+
+def anytime_plots(df, out):
+    """Per case, the incumbent (solid) and the dual bound (dashed) over time, one colour per
+    encoding, from the stored traces of seed 0 (the first clock repeat)."""
+    if "incumbent_trace" not in df.columns:
+        return []
+    paths = []
+    seed0 = df[df.get("solver_seed", pd.Series(0, index=df.index)).fillna(0).astype(int) == 0]
+    seed0 = seed0[seed0["repeat"] == seed0["repeat"].min()] if len(seed0) else seed0
+    for case, d in seed0.groupby("case", sort=False):
+        if not any(isinstance(tr, list) and tr for tr in d["incumbent_trace"]):
+            continue
+        fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+        positive = True
+        for j, (e, _) in enumerate(_configs(d)):
+            r = d[d["config"] == e].iloc[0]
+            for col, ls in (("incumbent_trace", "-"), ("dual_trace", "--")):
+                tr = r.get(col)
+                if isinstance(tr, list) and tr:
+                    ts, vs = _steps(tr, float(r["solve_seconds"]))
+                    positive &= min(vs) > 0
+                    ax.step(ts, vs, where="post", ls=ls, lw=0.9, color=f"C{j}",
+                            label=e if col == "incumbent_trace" else None)
+        ax.set_title(f"{case}: incumbent (solid) and dual bound (dashed), seed 0")
+        paths += _finish(fig, ax, out, f"anytime-{case}", "time (s, CPU)", "objective", logy=positive)
+    return paths
 
 
 def time_breakdown(df, out):
@@ -157,10 +239,11 @@ def relaxation_gaps(df, out):
     ax.grid(alpha=0.3, axis="y")
     paths = _save(fig, out, "relaxation-gaps")
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
+    order = _encodings(df)
     for e, enc in configs:
         d = df[(df["config"] == e) & (df["status"] == Status.OPTIMAL)]
-        ax.plot(d["relaxation_gap"], d["solve_seconds"], _marker(enc), ms=4, label=e, alpha=0.8)
-        ax.plot(d["root_gap"], d["solve_seconds"], _marker(enc), ms=4, mfc="none", alpha=0.6,
+        ax.plot(d["relaxation_gap"], d["solve_seconds"], _marker(enc, order), ms=4, label=e, alpha=0.8)
+        ax.plot(d["root_gap"], d["solve_seconds"], _marker(enc, order), ms=4, mfc="none", alpha=0.6,
                 color=ax.lines[-1].get_color())
     ax.set_yscale("log")
     ax.set_xlabel("gap to optimum (filled: relaxation, hollow: root)")
@@ -171,6 +254,8 @@ def relaxation_gaps(df, out):
 
 
 def plans(df, out):
+    from ..scenario import from_dict  # Spot parses the formula: the report draws no plans
+    from .plot import draw_plan
     paths = []
     have = df[df["footsteps"].notna()] if "footsteps" in df.columns else df.iloc[0:0]
     for case, d in have.groupby("case", sort=False):
@@ -184,7 +269,8 @@ def plans(df, out):
     return paths
 
 
-FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxation_gaps, plans)
+FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxation_gaps, plans,
+           performance_profile, variability, anytime_plots)
 
 
 def default_reference(df) -> dict:
@@ -196,7 +282,7 @@ def default_reference(df) -> dict:
 
 def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) -> list[Path]:
     """Every figure of a saved table into ``out``, and summary.md; returns the files written."""
-    from .summary import markdown
+    from .summary import markdown, statistics
 
     raw = read(table)
     df = with_configs(raw)
@@ -206,6 +292,7 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
     for fig in FIGURES:
         paths += fig(df, out)
     md = out / "summary.md"
-    md.write_text(f"Summary of `{table}` (medians over repeats)\n\n"
-                  + markdown(raw, reference or default_reference(raw)))
+    md.write_text(f"Summary of `{table}` (medians over repeats and seeds)\n\n"
+                  + markdown(raw, reference or default_reference(raw))
+                  + "\n## Statistics\n\n" + statistics(raw))
     return paths + [md]

@@ -1,13 +1,14 @@
 """Markdown summaries of a saved results table (never re-solves): per case and configuration
 the median solve time over repeats, the ratio to a reference configuration measured in the
-same run, the floor, and the sizes."""
+same run, the floor, and the sizes; and the statistics over instances x seeds (``stats``)."""
 from __future__ import annotations
 
 import math
 
 import pandas as pd
 
-from ..solvers import DEFAULT_SOLVER, Status
+from ..status import DEFAULT_SOLVER, Status
+from . import stats
 
 
 def _fmt(v, spec=".2f"):
@@ -81,4 +82,35 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
                      + ", SCIP) over this configuration's, same case, same run: above 1 is faster; "
                      + "'>=' where the reference stopped at its time limit (its real time is longer), "
                      + "'-' where both did.")
+    return "\n".join(lines) + "\n"
+
+
+def _ci(v: tuple, spec: str) -> str:
+    return "-" if any(math.isnan(x) for x in v) else f"[{v[0]:{spec}}, {v[1]:{spec}}]"
+
+
+def statistics(df: pd.DataFrame) -> str:
+    """Per configuration over instances x seeds, and every pair of configurations tested, in
+    Markdown (conventions in :mod:`footstep_ltl.bench.stats`)."""
+    rn = stats.runs(df)
+    conf = stats.per_configuration(rn)
+    cases, seeds = rn["case"].nunique(), rn["solver_seed"].nunique()
+    lines = [f"Over {cases} instances x {seeds} seeds; time is PAR1 (a run that proved nothing counts at its "
+             f"time limit); sgm = shifted geometric mean (shift {stats.TIME_SHIFT:g} s, nodes "
+             f"{stats.NODE_SHIFT:g}), 95 % bootstrap interval in brackets.", "",
+             "| configuration | runs | solved | time s (sgm) | 95 % interval | nodes (sgm) | 95 % interval "
+             "| first plan s (sgm) | primal integral s (sgm) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for _, r in conf.iterrows():
+        lines.append(f"| {r['config']} | {r['runs']} | {r['solved']} | {_fmt(r['time_sgm'])} | "
+                     f"{_ci(r['time_ci'], '.2f')} | {_fmt(r['nodes_sgm'], '.0f')} | {_ci(r['nodes_ci'], '.0f')} | "
+                     f"{_fmt(r['first_plan_sgm'])} | {_fmt(r['primal_integral_sgm'])} |")
+    pw = stats.pairwise(rn)
+    if len(pw):
+        lines += ["", "Pairs, matched by (instance, seed): ratio = sgm time of B over A (above 1: A is faster); "
+                  "Wilcoxon signed-rank test, two-sided, on the paired log(time + 1 s); zero differences dropped.",
+                  "", "| A | B | pairs | nonzero | ratio B/A | p | p (Holm) | result |", "|---|---|---|---|---|---|---|---|"]
+        for _, r in pw.iterrows():
+            lines.append(f"| {r['a']} | {r['b']} | {r['pairs']} | {r['nonzero']} | {r['ratio']:.2f} | "
+                         f"{_fmt(r['p'], '.2g')} | {_fmt(r['p_holm'], '.2g')} | {stats.verdict(r)} |")
     return "\n".join(lines) + "\n"

@@ -1,4 +1,4 @@
-"""The ``footstep-ltl`` command line: solve, compare, cross, bench, figures.
+"""The ``footstep-ltl`` command line: solve, compare, cross, bench, figures, report.
 
 Exit codes: 0 proven (optimal or infeasible; for compare and cross: all agree), 1 a limit left
 an answer unproven, 2 bad input (one line on stderr, no traceback), 3 an internal error such
@@ -331,6 +331,17 @@ def cmd_figures(args) -> int:
     return EXIT_PROVEN
 
 
+def cmd_report(args) -> int:
+    from pathlib import Path
+    from .bench.report import write_report
+    if not Path(args.table).exists():
+        raise InputError(f"{args.table}: no such table")
+    out = args.out or str(Path("results") / "reports" / Path(args.table).stem)
+    for p in write_report(args.table, out, _command(args)):
+        print(p)
+    return EXIT_PROVEN
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="footstep-ltl", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -384,6 +395,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--reference", help="configuration the summary's ratios are taken against, "
                    "e.g. formulation=paper (default: paper formulation if present, else encoding=direct)")
     g.set_defaults(func=cmd_figures)
+
+    rp = sub.add_parser("report", help="a self-contained Markdown report of a saved table (no solver needed)")
+    rp.add_argument("table")
+    rp.add_argument("--out", help="folder of report.md and its figures (default results/reports/TABLE-NAME)")
+    rp.set_defaults(func=cmd_report)
     return p
 
 

@@ -1,0 +1,131 @@
+"""A self-contained Markdown report of one saved results table, for a paper's appendix: how
+the runs were made (commands, machine, versions, settings), the statistics over instances x
+seeds and the pairwise tests, a per-instance table of the spread over seeds, the figures
+(performance profile, variability, cactus, anytime), and the method.
+
+It reads the table only: no solver, no Spot, nothing re-solved, so anyone can regenerate it
+(``footstep-ltl report TABLE``) on a machine where none of them is installed.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+import shlex
+
+import pandas as pd
+
+from . import figures, stats
+from .summary import _fmt, statistics
+from .table import read
+
+#: the figures of a report, in order
+REPORT_FIGURES = (figures.performance_profile, figures.variability, figures.cactus, figures.anytime_plots)
+
+
+def _values(df, col) -> list[str]:
+    if col not in df.columns:
+        return []
+    return [str(v) for v in dict.fromkeys(df[col].dropna())]
+
+
+def _one(df, col, default="-") -> str:
+    vals = _values(df, col)
+    return ", ".join(vals) if vals else default
+
+
+def setup(raw: pd.DataFrame, table: str, command: str) -> list[str]:
+    """How the table was measured, from its own columns."""
+    seeds = sorted({int(s) for s in raw["solver_seed"].dropna()}) if "solver_seed" in raw.columns else [0]
+    starts = pd.to_datetime(raw["start_time"], utc=True) if "start_time" in raw.columns else None
+    lines = ["## How this was measured", "",
+             f"- Table: `{table}`, {len(raw)} rows; this report: `{command}`.",
+             "- Produced by: " + "; ".join(f"`{c}`" for c in _values(raw, "command")) if _values(raw, "command")
+             else "- Produced by: (not recorded in the table)",
+             f"- Suite: {_one(raw, 'suite')}; instances: {raw['case'].nunique()}; "
+             f"encodings: {_one(raw, 'encoding')}.",
+             f"- Formulation: {_one(raw, 'formulation')}; semantics: {_one(raw, 'semantics')}.",
+             f"- Solver: {_one(raw, 'solver_version')} ({_one(raw, 'solver')}), {_one(raw, 'threads')} thread(s), "
+             f"settings {_one(raw, 'settings')}.",
+             f"- Seeds: {', '.join(map(str, seeds))} (seed 0 is SCIP's default path; seed s >= 1 sets "
+             "`randomization/randomseedshift` and `randomization/permutationseed` to s and permutes "
+             "constraints and variables); clock repeats: "
+             f"{int(raw['repeat'].max()) + 1 if 'repeat' in raw.columns else 1}.",
+             f"- Time limit: {_one(raw, 'time_limit')} s (CPU time, SCIP's `timing/clocktype` 1); "
+             f"jobs: {_one(raw, 'jobs')}.",
+             f"- Machine: {_one(raw, 'machine')}; Python {_one(raw, 'python_version')}; "
+             f"Spot {_one(raw, 'spot_version')}."]
+    if starts is not None and starts.notna().any():
+        lines.append(f"- Runs started between {starts.min().isoformat()} and {starts.max().isoformat()}.")
+    return lines
+
+
+def per_instance(raw: pd.DataFrame) -> list[str]:
+    """Per instance and configuration: the spread over seeds."""
+    rn = stats.runs(raw)
+    lines = ["## Per instance: the spread over seeds", "",
+             "Median over seeds, with the smallest and largest in brackets; time PAR1.", "",
+             "| instance | configuration | solved | time s | nodes | first plan s | primal integral s |",
+             "|---|---|---|---|---|---|---|"]
+
+    def spread(s, spec):
+        s = s.dropna()
+        if not len(s):
+            return "-"
+        return f"{_fmt(s.median(), spec)} [{_fmt(s.min(), spec)}, {_fmt(s.max(), spec)}]"
+
+    for (case, conf), d in rn.groupby(["case", stats.CONFIG], sort=False):
+        lines.append(f"| {case} | {conf} | {int(d['solved'].sum())}/{len(d)} | {spread(d['time'], '.2f')} | "
+                     f"{spread(d['nodes'], '.0f')} | {spread(d['first_plan_seconds'], '.2f')} | "
+                     f"{spread(d['primal_integral_best'], '.2f')} |")
+    return lines
+
+
+METHOD = """## Method
+
+- A configuration is an encoding (with its formulation and solver where the table has several); a
+  run is one (instance, seed) of it, the median over clock repeats where there are several.
+- Solver seeds change SCIP's path (its random seeds and the order of constraints and variables),
+  not the model; runs with several seeds measure the solver's performance variability
+  (A. Lodi and A. Tramontani, "Performance variability in mixed-integer programming", INFORMS
+  Tutorials in Operations Research, 2013).
+- Time limits count as PAR1: a run that proved nothing counts at its time limit.
+- Shifted geometric means, exp(mean(log(x + s))) - s with s = {ts:g} s for time and {ns:g} for nodes,
+  as the MIPLIB reports use them (T. Koch et al., "MIPLIB 2010", Mathematical Programming
+  Computation 3, 2011; A. Gleixner et al., "MIPLIB 2017", Mathematical Programming Computation 13,
+  2021).
+- 95 % intervals: percentile bootstrap over the runs, {nb} resamples, a fixed random seed.
+- Pairs: runs matched by (instance, seed); ratio of shifted geometric means; Wilcoxon's signed-rank
+  test, two-sided, on the paired differences of log(time + 1 s), zero differences dropped (scipy's
+  `zero_method="wilcox"`). "Faster" means p < {alpha:g}; Holm's adjustment over all pairs of the
+  table is given beside it.
+- Performance profile (E. D. Dolan and J. J. More, "Benchmarking optimization software with
+  performance profiles", Mathematical Programming 91, 2002): for each configuration, the fraction
+  of runs it proved within a factor tau of the fastest configuration on that run (times below
+  {floor:g} s count as {floor:g} s).
+- Anytime: time to the first plan that passes the verifier, time to within 1 % of the run's final
+  objective, and the primal integral (T. Berthold, "Measuring the impact of primal heuristics",
+  Operations Research Letters 41, 2013), recomputed from each run's incumbent trace against the
+  best value any run of the table found for the instance. Times are SCIP's clock from the start of
+  the solve, presolve included.
+""".format(ts=stats.TIME_SHIFT, ns=stats.NODE_SHIFT, nb=stats.BOOTSTRAP, alpha=stats.ALPHA,
+           floor=figures.PROFILE_FLOOR)
+
+
+def write_report(table: str | Path, out: str | Path, command: str | None = None) -> list[Path]:
+    """``out``/report.md and its figures, from the table alone; returns the files written."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    command = command or f"footstep-ltl report {shlex.quote(str(table))} --out {shlex.quote(str(out))}"
+    raw = read(table)
+    df = stats.with_configs(raw)
+    paths = []
+    for fig in REPORT_FIGURES:
+        paths += fig(df, out)
+    suite = _one(raw, "suite", "results")
+    md = [f"# Benchmark report: {suite}", ""] + setup(raw, str(table), command) + [""]
+    md += ["## Statistics over instances x seeds", "", statistics(raw)]
+    md += per_instance(raw) + ["", "## Figures", ""]
+    md += [f"![{p.stem}]({p.name})" for p in paths if p.suffix == ".png"]
+    md += ["", METHOD]
+    report = out / "report.md"
+    report.write_text("\n".join(md))
+    return paths + [report]

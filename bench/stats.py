@@ -1,0 +1,181 @@
+"""Statistics of a saved results table, the way MIP benchmarks report them (never re-solves).
+
+* A *configuration* is an encoding (with its formulation and solver where the table has
+  several); a *run* is one (instance, seed) of it, the median over clock repeats when there
+  are several.
+* Time limits, PAR1: a run that did not prove its answer (time limit, or an error) counts at
+  its time limit; its node count is the nodes explored by then (a lower bound).
+* Shifted geometric means (Achterberg's convention as in the MIPLIB reports, T. Koch et al.,
+  "MIPLIB 2010", Math. Prog. Comp. 3, 2011; A. Gleixner et al., "MIPLIB 2017", Math. Prog.
+  Comp. 13, 2021): exp(mean(log(x + s))) - s, shift s = 1 s for time and 100 for nodes.
+* 95 % intervals: percentile bootstrap over the runs, 2000 resamples, a fixed seed, so a
+  summary is the same every time it is drawn.
+* Pairs of configurations: the runs paired by (instance, seed); the ratio of their shifted
+  geometric means; Wilcoxon's signed-rank test (two-sided) on the paired differences of
+  log(time + 1 s). Zero differences (both at the time limit, or equal times) are dropped
+  (scipy's ``zero_method="wilcox"``); with no nonzero difference there is nothing to test.
+  A difference is called significant at p < 0.05; Holm's adjustment over all pairs of the
+  table is shown beside it.
+* Primal integrals (T. Berthold, "Measuring the impact of primal heuristics", Oper. Res.
+  Letters 41, 2013) are recomputed from each run's incumbent trace against the best value any
+  run of the table found for the instance, up to the run's (PAR1) time.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pandas as pd
+
+from .. import anytime
+from ..status import Status
+
+TIME_SHIFT = 1.0
+NODE_SHIFT = 100.0
+BOOTSTRAP = 2000
+BOOTSTRAP_SEED = 20130101
+ALPHA = 0.05
+#: what identifies a configuration and a run within it
+CONFIG = "config"
+PAIR_BY = ("case", "solver_seed")
+
+
+def shifted_geomean(x, shift: float) -> float:
+    x = np.asarray(x, dtype=float)
+    if not len(x):
+        return math.nan
+    return float(np.exp(np.mean(np.log(x + shift))) - shift)
+
+
+def bootstrap_interval(x, shift: float, n: int = BOOTSTRAP, seed: int = BOOTSTRAP_SEED) -> tuple[float, float]:
+    """The 95 % percentile bootstrap interval of the shifted geometric mean of ``x``."""
+    x = np.asarray(x, dtype=float)
+    if len(x) < 2:
+        return (math.nan, math.nan)
+    rng = np.random.default_rng(seed)
+    logs = np.log(x + shift)
+    means = logs[rng.integers(0, len(x), size=(n, len(x)))].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return float(np.exp(lo) - shift), float(np.exp(hi) - shift)
+
+
+def with_configs(df: pd.DataFrame) -> pd.DataFrame:
+    """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
+    formulation and the solver where the table has several of them."""
+    df = df[df["status"].map(lambda s: Status(s).answered)].copy()
+    parts = [df["encoding"].astype(str)]
+    for col in ("formulation", "solver"):
+        if col in df.columns and df[col].nunique() > 1:
+            parts.append(df[col].astype(str))
+    label = parts[0]
+    for q in parts[1:]:
+        label = label + " " + q
+    df[CONFIG] = label
+    return df
+
+
+def _par_time(r) -> float:
+    if Status(r["status"]).proven:
+        return float(r["solve_seconds"])
+    limit = r.get("time_limit")
+    return float(limit) if limit is not None and not pd.isna(limit) else float(r["solve_seconds"])
+
+
+def runs(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per (configuration, instance, seed): PAR1 time, nodes, solved, the recomputed
+    primal integral and the anytime times; medians over clock repeats."""
+    df = with_configs(df)
+    if "solver_seed" not in df.columns:
+        df["solver_seed"] = 0
+    df["solver_seed"] = df["solver_seed"].fillna(0).astype(int)
+    df["time"] = [_par_time(r) for r in df.to_dict("records")]
+    df["solved"] = df["status"].map(lambda s: Status(s).proven)
+    best = _best_known(df)
+    df["primal_integral_best"] = [_integral(r, best.get(r["case"])) for r in df.to_dict("records")]
+    for col in ("first_plan_seconds", "within_1pct_seconds", "nodes"):
+        if col not in df.columns:
+            df[col] = math.nan
+    keys = [CONFIG, *PAIR_BY]
+    agg = {"time": "median", "nodes": "median", "solved": "min", "primal_integral_best": "median",
+           "first_plan_seconds": "median", "within_1pct_seconds": "median", "encoding": "first"}
+    return df.groupby(keys, sort=False).agg(agg).reset_index()
+
+
+def _best_known(df) -> dict:
+    """The best objective any verified plan of the table reached, per instance."""
+    ok = df[df["objective"].notna() & df.get("plan_ok", pd.Series(True, index=df.index)).fillna(False).astype(bool)]
+    return ok.groupby("case")["objective"].min().to_dict()
+
+
+def _integral(r, best) -> float:
+    if best is None or r["status"] == Status.INFEASIBLE:
+        return math.nan
+    trace = r.get("incumbent_trace")
+    if not isinstance(trace, list):
+        if Status(r["status"]).has_plan:
+            return math.nan  # a backend that reports no incumbents
+        trace = []
+    return anytime.primal_integral(trace, best, _par_time(r))
+
+
+def per_configuration(rn: pd.DataFrame) -> pd.DataFrame:
+    """Per configuration over instances x seeds: runs, solved, shifted geometric means of
+    time and nodes with bootstrap intervals, and of the primal integral and first-plan time."""
+    out = []
+    for conf, d in rn.groupby(CONFIG, sort=False):
+        t, nodes = d["time"].to_numpy(), d["nodes"].dropna().to_numpy()
+        pi, fp = d["primal_integral_best"].dropna().to_numpy(), d["first_plan_seconds"].dropna().to_numpy()
+        out.append({CONFIG: conf, "runs": len(d), "solved": int(d["solved"].sum()),
+                    "time_sgm": shifted_geomean(t, TIME_SHIFT), "time_ci": bootstrap_interval(t, TIME_SHIFT),
+                    "nodes_sgm": shifted_geomean(nodes, NODE_SHIFT),
+                    "nodes_ci": bootstrap_interval(nodes, NODE_SHIFT),
+                    "first_plan_sgm": shifted_geomean(fp, TIME_SHIFT),
+                    "primal_integral_sgm": shifted_geomean(pi, TIME_SHIFT)})
+    return pd.DataFrame(out)
+
+
+def pairwise(rn: pd.DataFrame) -> pd.DataFrame:
+    """Every pair of configurations on their common (instance, seed) runs: the ratio of
+    shifted geometric mean times (B over A: above 1, A is faster), Wilcoxon's p, Holm's p."""
+    from scipy.stats import wilcoxon
+
+    wide = rn.pivot_table(index=list(PAIR_BY), columns=CONFIG, values="time", aggfunc="median")
+    confs = list(dict.fromkeys(rn[CONFIG]))
+    out = []
+    for a, b in itertools.combinations(confs, 2):
+        d = wide[[a, b]].dropna()
+        ta, tb = d[a].to_numpy(), d[b].to_numpy()
+        diff = np.log(ta + TIME_SHIFT) - np.log(tb + TIME_SHIFT)
+        nonzero = int(np.sum(np.abs(diff) > 1e-12))
+        p = math.nan
+        if nonzero:
+            p = float(wilcoxon(diff, zero_method="wilcox", alternative="two-sided").pvalue)
+        out.append({"a": a, "b": b, "pairs": len(d), "nonzero": nonzero,
+                    "ratio": shifted_geomean(tb, TIME_SHIFT) / shifted_geomean(ta, TIME_SHIFT), "p": p})
+    res = pd.DataFrame(out, columns=["a", "b", "pairs", "nonzero", "ratio", "p"])
+    res["p_holm"] = holm(res["p"].to_numpy()) if len(res) else []
+    return res
+
+
+def holm(p) -> np.ndarray:
+    """Holm's step-down adjustment of a family of p-values (NaN left out of the family)."""
+    p = np.asarray(p, dtype=float)
+    out = np.full(len(p), math.nan)
+    idx = [i for i in np.argsort(p) if not math.isnan(p[i])]
+    m, running = len(idx), 0.0
+    for k, i in enumerate(idx):
+        running = max(running, min(1.0, (m - k) * p[i]))
+        out[i] = running
+    return out
+
+
+def verdict(r) -> str:
+    """The pair's result in words, the faster-looking configuration first (ratio >= 1): who
+    is faster and by how much, or no significant difference."""
+    if math.isnan(r["p"]):
+        return f"no difference to test between {r['a']} and {r['b']} ({r['pairs']} pairs, all tied)"
+    fast, slow, ratio = (r["a"], r["b"], r["ratio"]) if r["ratio"] >= 1 else (r["b"], r["a"], 1 / r["ratio"])
+    if r["p"] >= ALPHA:
+        return f"no significant difference between {fast} and {slow} (ratio {ratio:.2f}, p = {r['p']:.2g})"
+    return f"{fast} is faster than {slow} (ratio {ratio:.2f}, p = {r['p']:.2g})"

@@ -1,0 +1,152 @@
+"""Seeded suites, the statistics of a table, its figures, and the report: regenerated from the
+saved table alone, in a process that cannot import any solver or Spot."""
+import math
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from footstep_ltl.bench import harness, stats
+from footstep_ltl.bench.summary import statistics
+from footstep_ltl.bench.table import read
+from footstep_ltl.cli import main
+
+DATA = Path(__file__).parent / "data"
+
+#: what the report must run without
+BLOCKED = ("pyscipopt", "cvxpy", "spot", "cplex", "gurobipy")
+
+BLOCKER = f'''
+import sys
+class Blocker:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in {BLOCKED!r}:
+            raise ImportError("blocked: " + name)
+        return None
+sys.meta_path.insert(0, Blocker())
+from footstep_ltl.bench.report import write_report
+write_report(sys.argv[1], sys.argv[2], sys.argv[3])
+assert not any(m.split(".")[0] in {BLOCKED!r} for m in sys.modules), sorted(sys.modules)
+'''
+
+
+@pytest.fixture(scope="module")
+def seeded_table(tmp_path_factory):
+    """A suite run with 2 seeds through the command line: 2 encodings on an instance where
+    SCIP branches, one where it does not."""
+    tmp = tmp_path_factory.mktemp("seeded")
+    suite = tmp / "seeded.toml"
+    suite.write_text(f'''
+name = "seeded"
+encodings = ["direct", "product-relaxed"]
+time_limit = 60.0
+
+[[cases]]
+name = "two"
+scenario = "{DATA / 'quad.toml'}"
+formula = "F R4 & F R3"
+horizon = 7
+
+[[cases]]
+scenario = "{DATA / 'quad.toml'}"
+horizon = 5
+''')
+    out = tmp / "seeded.csv"
+    assert main(["bench", str(suite), "--seeds", "2", "--out", str(out), "--quiet"]) == 0
+    return suite, out
+
+
+def test_seeds_flag_runs_every_configuration_with_every_seed(seeded_table):
+    suite, out = seeded_table
+    df = read(out)
+    assert len(df) == 2 * 2 * 2
+    assert sorted(df.groupby(["case", "encoding"])["solver_seed"].apply(sorted).map(tuple).unique()) == [(0, 1)]
+    assert (df["command"] == f"footstep-ltl bench {suite} --seeds 2 --out {out} --quiet").all()
+    # resuming with the same seeds has nothing left to do; a third seed runs only seed 2
+    runs = harness.load_suite(str(suite), seeds=3).runs
+    assert len(runs) == 12 and {r.solver_seed for r in runs} == {0, 1, 2}
+    left = [r for r in runs if r.key() not in harness.done_keys(out)]
+    assert {r.solver_seed for r in left} == {2} and len(left) == 4
+
+
+def test_report_regenerates_from_the_table_without_any_solver(seeded_table, tmp_path):
+    _, table = seeded_table
+    out = tmp_path / "report"
+    command = f"footstep-ltl report {table} --out {out}"
+    blocked = subprocess.run([sys.executable, "-c", BLOCKER, str(table), str(out), command],
+                             capture_output=True, text=True, timeout=300)
+    assert blocked.returncode == 0, blocked.stderr[-3000:]
+    first = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert main(["report", str(table), "--out", str(out)]) == 0
+    again = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert first == again  # the same text and the same figures, byte for byte
+    text = first["report.md"].decode()
+    for part in ("## How this was measured", "SCIP 10", "Seeds: 0, 1", "footstep-ltl bench", "## Method",
+                 "![performance-profile](performance-profile.png)", "![variability](variability.png)",
+                 "![anytime-two](anytime-two.png)", "| direct | product-relaxed | 4 |", "Wilcoxon"):
+        assert part in text, part
+    assert {"performance-profile.png", "variability.png", "cactus.png", "anytime-two.png"} <= set(first)
+
+
+def test_figures_draw_the_profile_variability_and_anytime_plots(seeded_table, tmp_path):
+    _, table = seeded_table
+    assert main(["figures", str(table), "--out", str(tmp_path)]) == 0
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"performance-profile.png", "variability.pdf", "anytime-two.png", "anytime-quad.png"} <= names
+    summary = (tmp_path / "summary.md").read_text()
+    assert "## Statistics" in summary and "| direct | 4 | 4 |" in summary
+
+
+def _table(times_a, times_b, status_b=None, limit=10.0):
+    """A synthetic table: configurations a and b on instances i0.. x seed 0."""
+    rows = []
+    for enc, times in (("a", times_a), ("b", times_b)):
+        for i, t in enumerate(times):
+            st = (status_b or {}).get(i, "optimal") if enc == "b" else "optimal"
+            rows.append({"case": f"i{i}", "encoding": enc, "status": st, "solve_seconds": t, "nodes": 10 * t,
+                         "time_limit": limit, "solver_seed": 0, "objective": 1.0, "plan_ok": True,
+                         "incumbent_trace": [[t / 2, 2.0], [t, 1.0]]})
+    return pd.DataFrame(rows)
+
+
+def test_shifted_geometric_mean_and_its_bootstrap_interval():
+    assert stats.shifted_geomean([1.0, 3.0], 1.0) == pytest.approx(math.sqrt(2 * 4) - 1)
+    x = np.array([0.5, 1.0, 2.0, 8.0, 3.0])
+    lo, hi = stats.bootstrap_interval(x, 1.0)
+    assert lo <= stats.shifted_geomean(x, 1.0) <= hi
+    assert (lo, hi) == stats.bootstrap_interval(x, 1.0)  # a fixed seed: the same every time
+
+
+def test_time_limited_runs_count_at_the_limit_and_pairs_are_tested():
+    # b is slower on all 8 instances and stops at the limit on one: PAR1 counts it at 10 s
+    a = [1.0, 2.0, 1.5, 3.0, 0.5, 2.5, 1.2, 0.8]
+    b = [2 * t for t in a]
+    b[3] = 60.0
+    rn = stats.runs(_table(a, b, status_b={3: "time_limit"}))
+    assert rn.loc[(rn["config"] == "b") & (rn["case"] == "i3"), "time"].item() == 10.0
+    assert not rn.loc[(rn["config"] == "b") & (rn["case"] == "i3"), "solved"].item()
+    pw = stats.pairwise(rn).iloc[0]
+    assert pw["pairs"] == 8 and pw["nonzero"] == 8 and pw["ratio"] > 1.5
+    assert pw["p"] == pytest.approx(2 / 2 ** 8)  # exact test: all 8 differences of one sign
+    assert stats.verdict(pw).startswith("a is faster than b (ratio ")
+    conf = stats.per_configuration(rn).set_index("config")
+    assert conf.loc["b", "solved"] == 7 and conf.loc["a", "solved"] == 8
+    # the primal integral is recomputed from the traces: half the time at gap 1/2, then 0
+    assert rn.loc[rn["config"] == "a", "primal_integral_best"].to_numpy() == pytest.approx(
+        [t / 2 + t / 4 for t in a])
+
+
+def test_ties_and_mixed_results_are_no_significant_difference():
+    same = stats.pairwise(stats.runs(_table([1.0, 2.0, 3.0], [1.0, 2.0, 3.0]))).iloc[0]
+    assert same["nonzero"] == 0 and math.isnan(same["p"]) and "no difference to test" in stats.verdict(same)
+    mixed = stats.pairwise(stats.runs(_table([1.0, 2.0, 3.0, 4.0], [1.5, 1.5, 3.5, 3.5]))).iloc[0]
+    assert mixed["p"] >= 0.05 and stats.verdict(mixed).startswith("no significant difference")
+    assert "| a | b | 4 | 4 |" in statistics(_table([1.0, 2.0, 3.0, 4.0], [1.5, 1.5, 3.5, 3.5]))
+
+
+def test_holm_adjustment():
+    assert list(stats.holm([0.01, 0.04, 0.03])) == pytest.approx([0.03, 0.06, 0.06])
+    assert math.isnan(stats.holm([0.01, math.nan])[1])
