@@ -91,6 +91,9 @@ def _versus_horizon(df, out, column, name, ylabel, logy):
                 lim = d0[(d0["config"] == e) & (d0["status"] == Status.TIME_LIMIT)]
                 if len(lim):
                     ax.plot(lim["horizon"], lim["solve_seconds"], "x", color="gray", ms=4)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if column == "binaries":
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     return _finish(fig, ax, out, name, "horizon N (footsteps)", ylabel, logy=logy)
 
 

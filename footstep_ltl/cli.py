@@ -152,7 +152,7 @@ COMPARE_COLUMNS = [("encoding", "15"), ("status", "10"), ("objective", ">10.5f")
                    ("nodes", ">7d"), ("trace_ok", ">5")]
 HEADERS = {"encoding_binaries": "+bin", "binaries": "bin", "continuous": "cont", "constraints": "rows",
            "automaton_states": "Q", "automaton_transitions": "E", "translate_seconds": "transl",
-           "build_seconds": "build", "solve_seconds": "solve", "trace_ok": "ok"}
+           "build_seconds": "build", "solve_seconds": "solve", "trace_ok": "ok", "solver_seed": "seed"}
 
 
 def _width(spec: str) -> str:
@@ -265,7 +265,7 @@ def cmd_bench(args) -> int:
                             resume=args.resume, quiet=args.quiet)
     df = read(out)
     print(f"{suite.name}: {len(rows)} runs this time, {len(df)} rows in {out}")
-    cols = [("case", "24"), ("formulation", "6"), ("repeat", ">3d")] + COMPARE_COLUMNS[:4] + \
+    cols = [("case", "24"), ("formulation", "6"), ("repeat", ">3d"), ("solver_seed", ">4d")] + COMPARE_COLUMNS[:4] + \
         [("encoding_binaries", ">6d"), ("binaries", ">6d"), ("solve_seconds", ">8.2f"), ("trace_ok", ">5")]
     print_table(rows, cols)
     pq = write_parquet(out)
