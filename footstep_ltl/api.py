@@ -6,6 +6,7 @@ import itertools
 import math
 import time
 
+from . import anytime
 from . import automata  # noqa: F401  (registers the product encodings)
 from . import formula as fl
 from . import solvers
@@ -99,13 +100,18 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
           solver: str = DEFAULT_SOLVER, time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = 60.0,
           relaxation: bool = True, floor: bool = False, semantics: str = "ltlf",
-          warm_start: str | bool = "auto") -> dict:
+          warm_start: str | bool = "auto", seed: int | None = None) -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
 
     With ``warm_start`` ("on", or "auto": from horizon 12 on) the solver first gets a plan
     found with the heading fixed along a few profiles (:mod:`footstep_ltl.warmstart`) as its
     first incumbent; ``solve_seconds`` counts that time too (``warmstart_seconds`` is its
-    share) and the time limit covers both.
+    share), the time limit covers both, and the anytime figures count from the warm start's
+    beginning.
+
+    ``seed`` selects the solver's random seeds (0: its default path), in the warm start too.
+    The row carries the solver's effort where the backend reports it (:data:`EFFORT_COLUMNS`)
+    and the anytime figures of the solve (:func:`anytime_row`).
 
     With ``relaxation`` the row also carries the continuous relaxation's optimum of exactly
     the model the solver got (every binary relaxed to [0, 1], same backend, integrality
@@ -128,8 +134,11 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         return row
     row.update(size_row(inst))
     row["build_seconds"] = inst.build_seconds
-    ws = _warm_start(inst, solver, time_limit, settings, row) if wanted(warm_start, inst.fm.N) else None
-    res = _solve_from(inst, solver, time_limit, settings, ws)
+    ws = _warm_start(inst, solver, time_limit, settings, row, seed) if wanted(warm_start, inst.fm.N) else None
+    res = _solve_from(inst, solver, time_limit, settings, ws, seed)
+    row["solver_seed"] = seed
+    row.update({k: res.extra.get(k) for k in EFFORT_COLUMNS})
+    row.update(anytime_row(inst, semantics, res, ws))
     row.update(status=res.status, objective=res.objective, dual_bound=res.dual_bound, gap=res.gap,
                solve_seconds=res.solve_seconds + (ws.seconds if ws else 0.0), nodes=res.nodes,
                root_bound=res.root_bound,
@@ -156,6 +165,47 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     return row
 
 
+#: the effort columns a backend may report in ``SolveResult.extra`` (None where it does not)
+EFFORT_COLUMNS = ("presolved_vars", "presolved_binaries", "presolved_integers", "presolved_constraints",
+                  "lp_iterations", "root_lp_iterations", "presolve_seconds", "root_seconds", "tree_seconds",
+                  "scip_primal_dual_integral", "dual_trace")
+
+
+def first_verified(inst: Instance, semantics: str, incumbents) -> tuple | None:
+    """The first of the solver's improving solutions whose plan passes the verifier:
+    (time, objective), or None."""
+    for t, z, values in incumbents:
+        poses, trace, feet = extract_plan(inst.fm, values)
+        if verify(inst.scenario, inst.formula, poses, trace, z, feet, semantics)["plan_ok"]:
+            return t, z
+    return None
+
+
+def anytime_row(inst: Instance, semantics: str, res, ws=None) -> dict:
+    """The solve's anytime behaviour from its incumbents: the trace ``[[t, objective], ...]``,
+    the number of improving solutions, the time of the first verified plan, the time to
+    within 1 % of the final objective, and the primal integral against the final objective
+    (Berthold 2013) up to the end of the solve. With a warm start ``ws`` the clock starts at
+    its beginning: its plan is the first incumbent, at the warm start's end, and the solver's
+    times are shifted by the warm start's. None where there are no incumbents at all."""
+    offset = ws.seconds if ws is not None else 0.0
+    incumbents = ([(offset, ws.objective, ws.values)] if ws is not None and ws.values is not None else [])
+    for t, z, values in res.incumbents or []:
+        if not incumbents or z < incumbents[-1][1] - 1e-12:
+            incumbents.append((t + offset, z, values))
+    if not incumbents:
+        return dict.fromkeys(("incumbent_trace", "improving_solutions", "first_plan_seconds",
+                              "first_plan_objective", "within_1pct_seconds", "primal_integral"))
+    trace = anytime.rounded([(t, z) for t, z, _ in incumbents])
+    first = first_verified(inst, semantics, incumbents)
+    final = res.objective if res.objective is not None else trace[-1][1]
+    return {"incumbent_trace": trace, "improving_solutions": len(trace),
+            "first_plan_seconds": first[0] if first else None,
+            "first_plan_objective": first[1] if first else None,
+            "within_1pct_seconds": anytime.time_within(trace, final),
+            "primal_integral": anytime.primal_integral(trace, final, res.solve_seconds + offset)}
+
+
 def floor_row(inst: Instance, solver: str, settings, values) -> dict:
     """Solve the instance with every binary fixed at ``values`` (a convex QCQP)."""
     m = inst.model
@@ -165,22 +215,22 @@ def floor_row(inst: Instance, solver: str, settings, values) -> dict:
             "floor_status": res.status}
 
 
-def _warm_start(inst: Instance, solver: str, time_limit, settings, row: dict):
+def _warm_start(inst: Instance, solver: str, time_limit, settings, row: dict, seed=None):
     """Run the warm start and note it in the row."""
-    ws = warmstart.warm_start(inst, solver, time_limit, settings)
+    ws = warmstart.warm_start(inst, solver, time_limit, settings, seed)
     row.update(warmstart_seconds=ws.seconds, warmstart_objective=ws.objective,
                warmstart_profile=ws.profile)
     return ws
 
 
-def _solve_from(inst: Instance, solver: str, time_limit, settings, ws):
+def _solve_from(inst: Instance, solver: str, time_limit, settings, ws, seed=None):
     """The full solve, from the warm start's plan when there is one; the time limit covers
     both. A backend that cannot take a first incumbent and stops at its limit with no plan
     still returns the warm start's plan (a plan of this very model) as its incumbent."""
     if ws is None:
-        return solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings)
+        return solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings, seed=seed)
     left = None if time_limit is None else max(0.01, time_limit - ws.seconds)
-    res = solvers.solve(inst.model, solver, time_limit=left, settings=settings, initial=ws.values)
+    res = solvers.solve(inst.model, solver, time_limit=left, settings=settings, initial=ws.values, seed=seed)
     if res.values is None and ws.values is not None and res.status is Status.TIME_LIMIT:
         res.values, res.objective = ws.values, ws.objective
         res.gap = relative_gap(res.objective, res.dual_bound)

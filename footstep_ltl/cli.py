@@ -1,4 +1,4 @@
-"""The ``footstep-ltl`` command line: solve, compare, cross, bench, figures.
+"""The ``footstep-ltl`` command line: solve, compare, cross, bench, figures, report.
 
 Exit codes: 0 proven (optimal or infeasible; for compare and cross: all agree), 1 a limit left
 an answer unproven, 2 bad input (one line on stderr, no traceback), 3 an internal error such
@@ -166,7 +166,7 @@ COMPARE_COLUMNS = [("encoding", "15"), ("status", "10"), ("objective", ">10.5f")
                    ("nodes", ">7d"), ("trace_ok", ">5")]
 HEADERS = {"encoding_binaries": "+bin", "binaries": "bin", "continuous": "cont", "constraints": "rows",
            "automaton_states": "Q", "automaton_transitions": "E", "translate_seconds": "transl",
-           "build_seconds": "build", "solve_seconds": "solve", "trace_ok": "ok"}
+           "build_seconds": "build", "solve_seconds": "solve", "trace_ok": "ok", "solver_seed": "seed"}
 
 
 def _width(spec: str) -> str:
@@ -262,7 +262,7 @@ def cmd_cross(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import harness
     from .bench.table import read, write_parquet
-    suite = harness.load_suite(args.suite, args.repeat, args.time_limit)
+    suite = harness.load_suite(args.suite, args.repeat, args.time_limit, args.seeds, _command(args))
     if suite.kind == "cross":
         c = suite.cross
         from .bench.cross import cross
@@ -280,7 +280,7 @@ def cmd_bench(args) -> int:
                             resume=args.resume, quiet=args.quiet)
     df = read(out)
     print(f"{suite.name}: {len(rows)} runs this time, {len(df)} rows in {out}")
-    cols = [("case", "24"), ("formulation", "6"), ("repeat", ">3d")] + COMPARE_COLUMNS[:4] + \
+    cols = [("case", "24"), ("formulation", "6"), ("repeat", ">3d"), ("solver_seed", ">4d")] + COMPARE_COLUMNS[:4] + \
         [("encoding_binaries", ">6d"), ("binaries", ">6d"), ("solve_seconds", ">8.2f"), ("trace_ok", ">5")]
     print_table(rows, cols)
     pq = write_parquet(out)
@@ -292,6 +292,12 @@ def cmd_bench(args) -> int:
     if bad:
         return EXIT_DISAGREE
     return _exit_for(rows)
+
+
+def _command(args) -> str:
+    """The command line that was run, as a shell would take it back."""
+    import shlex
+    return " ".join(["footstep-ltl"] + [shlex.quote(a) for a in getattr(args, "argv", [])])
 
 
 def cmd_reach(args) -> int:
@@ -394,6 +400,17 @@ def cmd_patterns(args) -> int:
     return EXIT_PROVEN
 
 
+def cmd_report(args) -> int:
+    from pathlib import Path
+    from .bench.report import write_report
+    if not Path(args.table).exists():
+        raise InputError(f"{args.table}: no such table")
+    out = args.out or str(Path("results") / "reports" / Path(args.table).stem)
+    for p in write_report(args.table, out, _command(args)):
+        print(p)
+    return EXIT_PROVEN
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="footstep-ltl", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -417,7 +434,9 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="run a benchmark suite (bench/suites/NAME.toml)")
     b.add_argument("suite")
     b.add_argument("--out", help="CSV table (default results/SUITE.csv)")
-    b.add_argument("--repeat", type=_int_at_least("--repeat", 1))
+    b.add_argument("--repeat", type=_int_at_least("--repeat", 1), help="clock repeats of each run (same path)")
+    b.add_argument("--seeds", type=_int_at_least("--seeds", 1),
+                   help="run each configuration with solver seeds 0..K-1 (default: the suite's seeds, or 1)")
     b.add_argument("--time-limit", type=_positive("--time-limit"))
     b.add_argument("--jobs", type=_int_at_least("--jobs", 1), default=1,
                    help="parallel local processes (timings then disturb each other)")
@@ -454,6 +473,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--reference", help="configuration the summary's ratios are taken against, "
                    "e.g. formulation=paper (default: paper formulation if present, else encoding=direct)")
     g.set_defaults(func=cmd_figures)
+
+    rp = sub.add_parser("report", help="a self-contained Markdown report of a saved table (no solver needed)")
+    rp.add_argument("table")
+    rp.add_argument("--out", help="folder of report.md and its figures (default results/reports/TABLE-NAME)")
+    rp.set_defaults(func=cmd_report)
     return p
 
 
@@ -471,7 +495,9 @@ def _flag_message(exc: InputError, parser, args) -> str:
 def main(argv=None) -> int:
     parser, args = build_parser(), None
     try:
+        argv = sys.argv[1:] if argv is None else list(argv)
         args = parser.parse_args(argv)
+        args.argv = argv
         if not getattr(args, "func", None):
             raise InputError("give a command: " + ", ".join(parser._subparsers._group_actions[0].choices))
         return args.func(args)

@@ -97,14 +97,14 @@ def heading_fixings(fm, thetas) -> dict[int, float]:
     return fix
 
 
-def warm_start(inst, solver: str, time_limit: float | None = None, settings=None) -> WarmStart:
+def warm_start(inst, solver: str, time_limit: float | None = None, settings=None, seed=None) -> WarmStart:
     """Solve the restricted models of every profile within the budget; the best plan found.
     ``seconds`` is the CPU time spent (the backends run in this process)."""
     t_start = time.process_time()
     budget = BUDGET_CAP if time_limit is None else min(BUDGET_CAP, BUDGET_SHARE * time_limit)
     fm, m = inst.fm, inst.model
     out = WarmStart()
-    rel = solvers.solve(m, solver, time_limit=budget, settings=settings, relax=True)
+    rel = solvers.solve(m, solver, time_limit=budget, settings=settings, relax=True, seed=seed)
     out.relaxation = rel
     theta = ([fm.theta[k].value(rel.values) for k in range(fm.N)]
              if rel.status is Status.OPTIMAL and rel.values is not None else None)
@@ -120,7 +120,8 @@ def warm_start(inst, solver: str, time_limit: float | None = None, settings=None
         if key in seen or left <= 0.05:
             continue
         seen.add(key)
-        res = solvers.solve(m.fixed(fix), solver, time_limit=left / (len(profiles) - i), settings=sub or None)
+        res = solvers.solve(m.fixed(fix), solver, time_limit=left / (len(profiles) - i), settings=sub or None,
+                            seed=seed)
         out.tried.append((name, str(res.status), res.objective))
         if res.values is not None and (out.objective is None or res.objective < out.objective):
             out.values, out.objective, out.profile = res.values, res.objective, name

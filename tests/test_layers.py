@@ -22,7 +22,7 @@ ALLOWED = {
     "bench": {"core", "encodings", "automata", "solvers", "api", "bench"},
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
-CORE = {"errors", "registry", "timelimit", "formula", "patterns", "scenario"}
+CORE = {"errors", "registry", "timelimit", "formula", "patterns", "scenario", "status", "anytime"}
 API = {"api", "verify", "warmstart"}
 TOP = {"cli", "dataframes"}
 

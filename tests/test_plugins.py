@@ -38,8 +38,8 @@ PLUGINS = {
             name = "scip-echo"
             usage = "scip-echo"
 
-            def solve(self, model, time_limit=None, relax=False, settings=None, initial=None):
-                res = super().solve(model, time_limit, relax, settings, initial)
+            def solve(self, model, time_limit=None, relax=False, settings=None, initial=None, seed=None):
+                res = super().solve(model, time_limit, relax, settings, initial, seed)
                 res.message = "settings " + ",".join(sorted(settings or {}))
                 return res
     ''',
@@ -195,7 +195,7 @@ def test_registries_refuse_a_second_class_under_one_name():
 
 
 def test_every_lever_is_described_and_placed_at_a_step():
-    assert list(LEVERS) == ["adj", "mc", "prune", "theta"]
+    assert list(LEVERS) == ["adj", "mc", "prune", "sector", "theta"]
     for name, cls in LEVERS.items():
         assert cls.name == name and cls.description and "\n" not in cls.description
         assert cls.rows_after in STEPS
