@@ -7,8 +7,8 @@ proposition (a user proposition named ``alive`` would be removed), ``translate(.
 'deterministic', 'sbacc')``, ``to_finite`` (the tests check minimality and agreement with
 the evaluator of ``formula.holds``). Spot's determinism is a preference: when its automaton
 is nondeterministic over the letters (``G(R4 -> F(R5 & F R6))`` with the one-letter
-constraint is one case), the tabulated automaton is determinised by the subset construction
-and minimised (Moore) here. The formula is conjoined with G(the letter is valid)
+constraint is one case), Spot's ``minimize_wdba`` makes it deterministic (the language is an
+obligation, so its minimal weak deterministic automaton exists). The formula is conjoined with G(the letter is valid)
 before translating, then each state's successor is tabulated for every valid letter (one
 region proposition true, and one foot when the formula mentions feet; the others false) and
 states that are unreachable or cannot reach acceptance are dropped.
@@ -155,55 +155,21 @@ def _translate_now(text: str, letters: tuple[Letter, ...], semantics: str = "ltl
     if semantics == "stutter":
         return _stutter_now(f, letters, t0, text)
     aut = spot.translate(spot.from_ltlf(f, ALIVE), "buchi", "deterministic", "sbacc")
+    if not spot.is_deterministic(aut):
+        # Spot's preference for determinism is no guarantee (the one-letter constraint can
+        # defeat it). The language of from_ltlf (a finite word, then never alive) is an
+        # obligation, so Spot's minimal weak deterministic Buchi automaton recognises it.
+        aut = spot.minimize_wdba(aut)
     fin = spot.to_finite(aut, ALIVE)
     n = fin.num_states()
     tab = _tabulate(fin, letters)
+    if any(len(set(v)) > 1 for v in tab.values()):  # pragma: no cover - guarded by the above
+        raise RuntimeError(f"Spot gave a nondeterministic automaton for {short(text)}")
+    table = {k: v[0] for k, v in tab.items()}
     accepting = {s for s in range(n) if fin.state_is_accepting(s)}
     init = fin.get_init_state_number()
-    if any(len(set(v)) > 1 for v in tab.values()):
-        # Spot's preference for determinism is no guarantee (the one-letter constraint can
-        # defeat it): determinise the finite automaton over the letters and minimise it
-        init, accepting, table = minimise(*determinise(init, accepting, tab, letters), letters)
-    else:
-        table = {k: v[0] for k, v in tab.items()}
     secs = time.process_time() - t0
     return _trim(letters, init, n, accepting, table, secs, n, text)
-
-
-def determinise(init, accepting, tab, letters):
-    """Subset construction on a tabulated finite automaton: (init, accepting, table) of the
-    DFA whose states are the reachable non-empty subsets (numbered from 0, init first)."""
-    order, index, table = [frozenset([init])], {frozenset([init]): 0}, {}
-    for S in order:  # the list grows as new subsets are found
-        for a in letters:
-            T = frozenset(t for s in S for t in tab.get((s, a), ()))
-            if T:
-                table[(index[S], a)] = index.setdefault(T, len(order))
-                if len(order) < len(index):
-                    order.append(T)
-    return 0, {i for i, S in enumerate(order) if S & set(accepting)}, table
-
-
-def minimise(init, accepting, table, letters):
-    """Moore's partition refinement on a DFA without the states that cannot reach acceptance
-    (a missing transition goes to the rejecting sink): (init, accepting, table) of the
-    minimal one, a block numbered by its smallest state."""
-    live = _coreachable(accepting, table)
-    table = {k: t for k, t in table.items() if k[0] in live and t in live}
-    block = {q: q in accepting for q in live}
-    while True:
-        sig = {q: (block[q],) + tuple(block.get(table.get((q, a))) for a in letters) for q in live}
-        first = {}
-        for q in sorted(live):
-            first.setdefault(sig[q], q)
-        new = {q: first[sig[q]] for q in live}
-        if len(set(new.values())) == len(set(block.values())):
-            break
-        block = new
-    if init not in new:  # nothing is accepted
-        return init, set(), {}
-    return (new[init], {new[q] for q in accepting if q in new},
-            {(new[q], a): new[t] for (q, a), t in table.items()})
 
 
 def _coreachable(accepting, table) -> set:
