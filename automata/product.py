@@ -84,4 +84,6 @@ class ProductEncoding(Encoding):
             m.eq(Expr.constant(0.0), 1.0, "no_accepting_run")
         return {"automaton_states": aut.n_states, "automaton_transitions": aut.n_transitions,
                 "translate_seconds": aut.translate_seconds, "spot_states": aut.spot_states,
+                "translation_cached": aut.info.get("cached", False),
+                "translate_wall_seconds": aut.info.get("wall_seconds", 0.0),
                 "deterministic": aut.deterministic}

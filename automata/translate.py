@@ -20,13 +20,16 @@ Translation runs in a forked process with a time limit: some formulas take secon
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import time
 
 from ..timelimit import with_time_limit
 
 ALIVE = "__alive"
 DEFAULT_TIME_LIMIT = 60.0
+#: the translating process's address space may grow by this many bytes (Spot's automata for
+#: large conjunctions can take gigabytes); past it the translation fails as a limit
+MEMORY_LIMIT = 2 * 1024 ** 3
 
 
 Letter = tuple  # the propositions true at one position, e.g. ("R1",) or ("R1", "left")
@@ -234,11 +237,12 @@ def translate(formula, letters, time_limit: float | None = DEFAULT_TIME_LIMIT, s
     text = str(formula)
     letters = tuple(_letter(a) for a in letters)
     key = (text, letters, semantics)
-    if key in _CACHE:
-        return _CACHE[key]
+    if key in _CACHE:  # a cache hit spends no translation time, and says so
+        return replace(_CACHE[key], translate_seconds=0.0,
+                       info={**_CACHE[key].info, "cached": True, "wall_seconds": 0.0})
     t0 = time.perf_counter()
     dfa = with_time_limit(_translate_now, (text, letters, semantics), time_limit,
-                          f"translating {short(text)}")
-    dfa.info["wall_seconds"] = time.perf_counter() - t0
+                          f"translating {short(text)}", memory_limit=MEMORY_LIMIT)
+    dfa.info.update(wall_seconds=time.perf_counter() - t0, cached=False)
     _CACHE[key] = dfa
     return dfa

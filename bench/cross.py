@@ -1,78 +1,189 @@
-"""Cross-checking encodings on random formulas, like Spot's ltlcross for MIP encodings.
+"""Cross-checking encodings on many formulas, like Spot's ltlcross for MIP encodings.
 
-Formulas come from Spot's ``randltl`` over the scenario's region propositions, reproducible
-from the seed, never passed through Spot's simplifier (its rules are for infinite words and
-change LTLf meaning). Every formula is solved by every encoding on the same instance; any
-difference of status or objective, or a plan whose trace fails the checkers, is a disagreement.
+Formulas come from one of three named, reproducible sources:
+
+* ``random``: Spot's ``randltl`` over the scenario's region propositions, from a seed, never
+  passed through Spot's simplifier (its rules are for infinite words and change LTLf meaning);
+* ``patterns``: one of Spot's pattern families (``spot.gen``): ``dac`` (Dwyer, Avrunin and
+  Corbett's 55 specification patterns), ``eh`` (Etessami and Holzmann), ``sb`` (Somenzi and
+  Bloem), ``p`` (Pelánek's BEEM patterns); their propositions p0, p1, ... become the scenario's
+  regions in file order, p_i the (i mod n)-th of n regions;
+* ``formulas``: a file, one formula per line (blank lines and lines starting with # skipped).
+
+Every formula is solved by every encoding on the same instance; :func:`footstep_ltl.api.agree`
+decides whether they agree.
 """
 from __future__ import annotations
 
 from pathlib import Path
+import re
 
 import spot
 
 from .. import api
 from ..encodings.footstep import DEFAULT_FORMULATION
+from ..errors import InputError
+from ..formula import atoms, parse, to_text
 from ..solvers import DEFAULT_SOLVER, Status
-from .harness import execute, _progress
+from ..inputs import read_text_input
+from .harness import _progress, execute
 from .runs import Run
-from .table import CsvAppender
+from .table import CsvAppender, done_keys, key_rows, read
 
 #: randltl priorities: every LTL operator this project encodes (strong next comes from !X)
 PRIORITIES = {"ap": 3, "false": 1, "true": 1, "not": 1, "F": 1, "G": 1, "X": 1, "equiv": 1,
               "implies": 1, "xor": 1, "R": 1, "U": 1, "W": 1, "M": 1, "and": 1, "or": 1}
+#: Spot's pattern families by the names used here
+PATTERN_FAMILIES = {"dac": "LTL_DAC_PATTERNS", "eh": "LTL_EH_PATTERNS", "sb": "LTL_SB_PATTERNS",
+                    "p": "LTL_P_PATTERNS"}
+#: limits of a cross-check's formula sources
+MAX_RANDOM = 100_000
+MAX_SEED = 2 ** 31 - 1
+MAX_FORMULAS = 100_000
 
 
 def random_formulas(props, k: int, seed: int, size=(5, 15)) -> list[str]:
+    if not 1 <= k <= MAX_RANDOM:
+        raise InputError(f"the number of random formulas must be between 1 and {MAX_RANDOM}, got {k}", "random")
+    if not 0 <= seed <= MAX_SEED:
+        raise InputError(f"the seed must be between 0 and {MAX_SEED}, got {seed}", "seed")
     # Spot's priority parser writes into the string it is given (it tokenises the buffer in
     # place), so a shared constant string is corrupted after its first use: build a new one.
     priorities = ",".join(f"{op}={w}" for op, w in PRIORITIES.items())
     gen = spot.randltl(list(props), k, seed=seed, tree_size=tuple(size), simplify=0,
                        ltl_priorities=priorities)
-    return [str(f) for f in gen]
+    return [to_text(f) for f in gen]
 
 
-def cross(scenario, k: int, seed: int, size=(5, 15), encodings=None, formulation=DEFAULT_FORMULATION,
-          solver=DEFAULT_SOLVER, time_limit=None, out=None, quiet=False, formulas=None,
-          semantics="ltlf") -> dict:
-    """Run the cross-check with ``encodings`` (default: every registered one); returns
-    {'rows', 'disagreements', 'counts', 'formulas'}; rows appended to ``out``."""
+def pattern_formulas(family: str, regions) -> list[str]:
+    """Every formula of a ``spot.gen`` family, its propositions mapped onto ``regions``."""
+    import spot.gen as sg
+    if family not in PATTERN_FAMILIES:
+        raise InputError(f"unknown pattern family {family!r} ({', '.join(PATTERN_FAMILIES)})", "patterns")
+    pid = getattr(sg, PATTERN_FAMILIES[family])
+    out = []
+    for i in range(1, sg.ltl_pattern_max(pid) + 1):
+        f = sg.ltl_pattern(pid, i)
+        names = sorted(atoms(f), key=_natural)
+        ren = {a: regions[j % len(regions)] for j, a in enumerate(names)}
+        out.append(to_text(_rename(f, ren)))
+    return out
+
+
+def _natural(name: str):
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def _rename(f, ren):
+    if f.kind() == spot.op_ap:
+        return spot.formula.ap(ren[f.ap_name()])
+    return f.map(lambda g: _rename(g, ren))
+
+
+def file_formulas(path) -> list[str]:
+    """One formula per line of a text file (blank lines and # comments skipped)."""
+    text = read_text_input(path, "formula file")
+    out = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.strip().startswith("#")]
+    if not out:
+        raise InputError(f"{path}: the formula file has no formula")
+    if len(out) > MAX_FORMULAS:
+        raise InputError(f"{path}: more than {MAX_FORMULAS} formulas")
+    return out
+
+
+def run_group(runs: list[Run]) -> list[dict]:
+    """The runs of one formula (top-level, so worker processes can call it)."""
+    return [execute(r) for r in runs]
+
+
+def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15), encodings=None,
+          formulation=DEFAULT_FORMULATION, solver=DEFAULT_SOLVER, time_limit=None, out=None,
+          quiet=False, formulas=None, semantics="ltlf", jobs: int = 1, resume: bool = False,
+          name: str | None = None, suite: str = "cross", settings: dict | None = None,
+          fresh: bool = True) -> dict:
+    """Run the cross-check with ``encodings`` (default: every registered one) on ``formulas``
+    (default: ``k`` random ones from ``seed``); returns {'rows', 'disagreements', 'counts',
+    'formulas'}; each formula's rows are appended to ``out`` as it finishes. With ``resume``
+    the runs already in ``out`` are skipped (their rows count in the totals); without it and
+    with ``fresh`` the table is started afresh, once every input has been checked."""
     encodings = list(api.ENCODINGS) if encodings is None else list(encodings)
+    for e in encodings:
+        api.check_encoding(e)
+    api.check_formulation(formulation)
+    api.check_semantics(semantics)
     if formulas is None:  # with contact ordering the feet are propositions too
         props = scenario.propositions if scenario.contact_ordering else scenario.region_names
         formulas = random_formulas(props, k, seed, size)
-    if out and Path(out).exists() and str(out) != "/dev/null":
-        Path(out).unlink()  # a cross-check run is one table: start it afresh (rows still land one by one)
+    name = name or scenario.name
+    groups = [[Run(suite=suite, case=f"{name}#{i}", encoding=e, formulation=formulation, repeat=0,
+                   solver=solver, scenario_data=sc.to_dict(), time_limit=time_limit, seed=seed,
+                   semantics=semantics, settings=dict(settings or {}), relaxation=False, jobs=jobs)
+               for e in encodings]
+              for i, sc in enumerate(scenario.with_(formula=t) for t in formulas)]
+    if out and fresh and not resume and Path(out).exists() and str(out) != "/dev/null":
+        Path(out).unlink()  # a cross-check run is one table: start it afresh
     table = CsvAppender(out) if out else None
-    rows, disagreements = [], []
-    counts = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}
-    bar = _progress(len(formulas), quiet)
+    have = done_keys(out) if (out and resume) else set()
+    old = _old_rows(out) if have else {}
+    state = {"rows": [], "disagreements": [],
+             "counts": {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}}
+    todo = []
+    for i, g in enumerate(groups):
+        missing = [r for r in g if r.key() not in have]
+        done = [old[r.key()] for r in g if r.key() in old]
+        if missing:
+            todo.append((i, missing, done))
+        else:
+            _tally(state, formulas[i], done)
+    bar = _progress(len(todo), quiet)
     try:
-        for i, text in enumerate(formulas):
-            sc = scenario.with_(formula=text)
-            bar.set_description_str(f"formula {i + 1}: {text[:40]}")
-            group = [execute(Run(suite="cross", case=f"{scenario.name}#{i}", encoding=e,
-                                 formulation=formulation, repeat=0, solver=solver,
-                                 scenario_data=sc.to_dict(), time_limit=time_limit, seed=seed,
-                                 semantics=semantics))
-                     for e in encodings]
-            ok, problems = api.agree(group)
-            for r in group:
-                r.update(formula=text, agree=ok, problems=problems, formula_index=i)
+        for i, rows, done in _execute_groups(todo, jobs):
+            ok, problems = api.agree(done + rows)
+            for r in rows:
+                r.update(formula=formulas[i], agree=ok, problems=problems, formula_index=i)
                 if table:
                     table.append(r)
-            rows += group
-            statuses = {api.status_of(r) for r in group}
-            if not ok:
-                counts["disagree"] += 1
-                disagreements.append({"formula": text, "problems": problems, "rows": group})
-            elif Status.TIME_LIMIT in statuses:
-                counts["time_limit"] += 1
-            elif statuses == {Status.OPTIMAL}:
-                counts["satisfiable"] += 1
-            elif statuses == {Status.INFEASIBLE}:
-                counts["unsatisfiable"] += 1
+            _tally(state, formulas[i], done + rows, ok, problems)
+            bar.set_description_str(f"formula {i + 1}: {formulas[i][:40]}")
             bar.update(1)
     finally:
         bar.close()
-    return {"rows": rows, "disagreements": disagreements, "counts": counts, "formulas": formulas}
+    return {**state, "formulas": formulas}
+
+
+def _execute_groups(todo, jobs: int):
+    """(index, new rows, rows already in the table) of each formula as it finishes."""
+    if jobs <= 1:
+        for i, missing, done in todo:
+            yield i, run_group(missing), done
+        return
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    with ProcessPoolExecutor(jobs) as pool:
+        futs = {pool.submit(run_group, missing): (i, done) for i, missing, done in todo}
+        for fut in as_completed(futs):
+            i, done = futs[fut]
+            yield i, fut.result(), done
+
+
+def _old_rows(out) -> dict:
+    """The rows already in a table, by run key."""
+    rows = read(out).to_dict("records")
+    return {key: {k: (None if isinstance(v, float) and v != v else v) for k, v in rows[i].items()}
+            for key, i in key_rows(out).items()}
+
+
+def _tally(state, text, group, ok=None, problems=None) -> None:
+    if ok is None:
+        ok, problems = api.agree(group)
+    state["rows"] += group
+    statuses = {api.status_of(r) for r in group}
+    counts = state["counts"]
+    if not ok:
+        counts["disagree"] += 1
+        state["disagreements"].append({"formula": text, "problems": problems, "rows": group})
+    elif statuses & {Status.TIME_LIMIT, Status.LICENCE_LIMIT}:
+        counts["time_limit"] += 1
+    elif statuses == {Status.OPTIMAL}:
+        counts["satisfiable"] += 1
+    elif statuses == {Status.INFEASIBLE}:
+        counts["unsatisfiable"] += 1

@@ -17,11 +17,13 @@ from .. import api
 from .. import solvers
 from ..encodings.footstep import DEFAULT_FORMULATION
 from ..errors import InputError
+from ..inputs import read_text_input
 from ..scenario import from_dict, load
 from .generators import GENERATORS
 from .generators.base import as_list
+from . import schema
 from .runs import Run
-from .table import CsvAppender, done_keys, machine, now
+from .table import CsvAppender, done_keys, machine, now, repair
 
 #: the dialect of a suite's ``settings``: SCIP parameter names; they reach every backend that
 #: accepts this dialect, and no other
@@ -43,52 +45,101 @@ class Suite:
     skipped_solvers: list = field(default_factory=list)  # optional anchors not installed
 
 
-_SUITE_KEYS = {"name", "description", "encodings", "formulations", "repeat", "time_limit", "solver",
-               "solvers", "settings", "cases", "cross", "floor"}
-_CASE_KEYS = {"name", "scenario", "formula", "horizon", "horizons", "goal", "encodings",
-              "formulations", "generator", "time_limit", "settings"}
-
-
-def _case_keys() -> set[str]:
-    return _CASE_KEYS.union(*(g.keys for g in GENERATORS.values()))
-
-
 def _within(where: str, exc: InputError) -> InputError:
     """A library error about a suite's value (one with a ``param``), named by the file."""
     return InputError(f"{where}: {exc}") if exc.param else exc
 
 
 def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = None) -> Suite:
-    """A suite by name (bench/suites/NAME.toml) or path, expanded into runs."""
+    """A suite by name (bench/suites/NAME.toml) or path, expanded into runs. Every key is
+    checked here, before anything runs; an error names the file."""
     p = Path(spec)
-    if not p.exists():
+    if not p.exists() and not p.suffix and (suite_dir() / f"{spec}.toml").exists():
         p = suite_dir() / f"{spec}.toml"
-    if not p.exists():
+    if not p.exists() and "/" not in spec and not p.suffix:
         names = ", ".join(sorted(q.stem for q in suite_dir().glob("*.toml")))
         raise InputError(f"{spec}: no such suite (shipped: {names})")
     where = str(p)
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(read_text_input(p, "suite file"))
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{where}: invalid TOML: {exc}") from None
-    unknown = sorted(set(data) - _SUITE_KEYS)
-    if unknown:
-        raise InputError(f"{where}: unknown key(s): {', '.join(unknown)}")
+    schema.check(data, schema.SUITE, where)
     name = data.get("name", p.stem)
-    if "cross" in data:
-        return Suite(name, data.get("description", ""), [], "cross", data["cross"])
-    reps = repeat if repeat is not None else int(data.get("repeat", 1))
+    if "/" in name or name in ("", ".", ".."):
+        raise InputError(f"{where}: name must not be a path, got {name!r}")
+    try:
+        if "cross" in data:
+            return Suite(name, data.get("description", ""), [], "cross", _cross_entries(data, where))
+        return _bench_suite(name, data, where, repeat, time_limit)
+    except InputError as exc:
+        raise _within(where, exc) from None
+
+
+def _bench_suite(name, data, where, repeat, time_limit) -> Suite:
+    reps = repeat if repeat is not None else data.get("repeat", 1)
     tl = time_limit if time_limit is not None else data.get("time_limit")
     chosen, skipped = _solvers(data, where)
+    _check_settings(data.get("settings", {}), chosen, where)
     runs = []
     for i, case in enumerate(data.get("cases", [])):
         try:
+            schema.check(case, schema.CASE, f"{where}: cases[{i}]", _generator_keys())
+            _check_settings(case.get("settings", {}), chosen, f"{where}: cases[{i}]")
             runs += _case_runs(name, data, case, f"{where}: cases[{i}]", reps, tl, chosen)
         except InputError as exc:
             raise _within(f"{where}: cases[{i}]", exc) from None
     if not runs:
         raise InputError(f"{where}: the suite has no cases")
     return Suite(name, data.get("description", ""), runs, skipped_solvers=skipped)
+
+
+def _cross_entries(data: dict, where: str) -> list[dict]:
+    """The [cross] table (or [[cross]] tables), each checked and completed with defaults."""
+    raw = data["cross"] if isinstance(data["cross"], list) else [data["cross"]]
+    if not raw:
+        raise InputError(f"{where}: [[cross]] has no entry")
+    out = []
+    for i, c in enumerate(raw):
+        at = f"{where}: cross[{i}]"
+        schema.check(c, schema.CROSS, at)
+        if "scenario" not in c:
+            raise InputError(f"{at}: needs a scenario")
+        sources = [k for k in ("random", "patterns", "formulas") if k in c]
+        if len(sources) > 1:
+            raise InputError(f"{at}: give one of random, patterns or formulas, not {' and '.join(sources)}")
+        entry = {"random": 100, "seed": 1, "size": [5, 15], "semantics": "ltlf",
+                 "encodings": list(api.ENCODINGS), "formulation": DEFAULT_FORMULATION,
+                 "solver": solvers.DEFAULT_SOLVER, "settings": {}, "time_limit": data.get("time_limit"),
+                 **c}
+        try:
+            for e in entry["encodings"]:
+                api.check_encoding(e)
+            api.check_formulation(entry["formulation"])
+            api.check_semantics(entry["semantics"])
+            entry["solver"] = solvers.parse_solver(entry["solver"])
+            _check_settings(entry["settings"], [entry["solver"]], at)
+            if "formulas" in c and not Path(c["formulas"]).is_absolute():
+                entry["formulas"] = str(Path(where).parent / c["formulas"])
+            entry["scenario_obj"] = load(entry["scenario"]).with_(horizon=entry.get("horizon"))
+        except InputError as exc:
+            raise _within(at, exc) from None
+        entry.setdefault("name", f"{entry['scenario_obj'].name}-{entry['semantics']}-{i}")
+        out.append(entry)
+    names = [e["name"] for e in out]
+    if len(set(names)) != len(names):
+        raise InputError(f"{where}: the [[cross]] entries need different names")
+    return out
+
+
+def _check_settings(settings: dict, chosen: list[str], where: str) -> None:
+    """Solver settings (SCIP parameters) checked by every chosen backend that takes them."""
+    for sv in chosen:
+        if settings and solvers.accepts_settings(sv, SETTINGS_DIALECT):
+            try:
+                solvers.check_settings(sv, settings)
+            except InputError as exc:
+                raise InputError(f"{where}: settings: {exc.message}") from None
 
 
 def _solvers(data: dict, where: str) -> tuple[list[str], list[str]]:
@@ -105,12 +156,13 @@ def _solvers(data: dict, where: str) -> tuple[list[str], list[str]]:
     return chosen, skipped
 
 
+def _generator_keys() -> set[str]:
+    return set().union(*(g.keys for g in GENERATORS.values()))
+
+
 def _case_runs(suite: str, data: dict, case: dict, where: str, reps: int, tl, chosen) -> list[Run]:
     """The runs of one [[cases]] entry; repeats outermost, so configurations are measured side
     by side in every round."""
-    unknown = sorted(set(case) - _case_keys())
-    if unknown:
-        raise InputError(f"{where}: unknown key(s): {', '.join(unknown)}")
     encs = case.get("encodings", data.get("encodings", list(api.ENCODINGS)))
     forms = case.get("formulations", data.get("formulations", [DEFAULT_FORMULATION]))
     for e in encs:
@@ -155,7 +207,8 @@ def execute(run: Run) -> dict:
     if not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
         settings = None  # SCIP parameters mean nothing to this backend
     row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
-                    settings=settings, floor=run.floor, semantics=run.semantics)
+                    settings=settings, floor=run.floor, semantics=run.semantics,
+                    relaxation=run.relaxation)
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat}
     meta.update(machine())
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
@@ -169,10 +222,29 @@ def _progress(total: int, quiet: bool):
                 dynamic_ncols=True, file=sys.stderr)
 
 
+#: seconds to wait for a Dask scheduler to answer
+CLUSTER_TIMEOUT = 10
+
+
+def check_cluster(address: str) -> None:
+    """Refuse a scheduler address that is malformed or does not answer (InputError, ``cluster``)."""
+    import re
+    if not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s/:]+(:\d{1,5})?|[^\s/:]+:\d{1,5}", address):
+        raise InputError(f"{address!r} is not a scheduler address (tcp://HOST:PORT)", "cluster")
+    from dask.distributed import Client
+    try:
+        with Client(address, timeout=CLUSTER_TIMEOUT):
+            pass
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"no Dask scheduler answers at {address} within {CLUSTER_TIMEOUT} s "
+                         f"({exc.__class__.__name__})", "cluster") from None
+
+
 def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | None = None,
              resume: bool = False, quiet: bool = False) -> list[dict]:
     """Execute runs, appending each finished row to ``out``; returns the rows of this call."""
     if resume:
+        repair(out)
         have = done_keys(out)
         runs = [r for r in runs if r.key() not in have]
     for r in runs:

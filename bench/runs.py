@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import math
 from typing import ClassVar
 
 
@@ -27,9 +28,32 @@ class Run:
     seed: int | None = None
     #: how it was run: local processes (an int), or "dask:ADDRESS"
     jobs: int | str = 1
+    #: solve the continuous relaxation too (relaxation strength columns)
+    relaxation: bool = True
 
-    #: the columns that identify a run in a table (for --resume)
-    KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "repeat")
+    #: the columns that identify a run in a table (for --resume): everything that makes two
+    #: runs different, as the table writes it
+    KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "repeat", "solver",
+                                      "semantics", "settings", "time_limit", "seed", "formula")
+
+    @property
+    def formula(self) -> str:
+        return self.scenario_data.get("formula", "")
 
     def key(self) -> tuple[str, ...]:
-        return tuple(str(getattr(self, k)) for k in self.KEY)
+        values = {k: getattr(self, k) for k in self.KEY}
+        values["settings"] = str(self.settings or {})
+        return Run.key_of(values)
+
+    @staticmethod
+    def key_of(row: dict) -> tuple[str, ...]:
+        """The key of a run or of a table row (read back as text): None and NaN are empty."""
+        return tuple(key_cell(row.get(k)) for k in Run.KEY)
+
+
+def key_cell(v) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    if isinstance(v, float) and v.is_integer():
+        return repr(v)
+    return str(v)

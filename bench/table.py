@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from datetime import datetime, timezone
 import csv
+import io
 import json
 import math
 import os
@@ -59,6 +60,7 @@ class CsvAppender:
     def __init__(self, path: str | Path):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        repair(self.path)
         self.columns: list[str] = []
         if self.path.exists() and self.path.stat().st_size > 0:
             with open(self.path, newline="") as fh:
@@ -69,16 +71,24 @@ class CsvAppender:
         if new:
             old = read(self.path) if self.columns else None
             self.columns += new
-            with open(self.path, "w", newline="") as fh:
+            tmp = self.path.with_name(self.path.name + ".tmp")
+            with open(tmp, "w", newline="") as fh:  # then renamed: a kill keeps the old table
                 w = csv.DictWriter(fh, self.columns)
                 w.writeheader()
                 if old is not None:
                     for rec in old.to_dict("records"):
                         w.writerow({k: _cell(v) for k, v in rec.items()})
-        with open(self.path, "a", newline="") as fh:
-            csv.DictWriter(fh, self.columns).writerow({k: _cell(row.get(k)) for k in self.columns})
-            fh.flush()
-            os.fsync(fh.fileno())
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, self.path)
+        buf = io.StringIO()
+        csv.DictWriter(buf, self.columns).writerow({k: _cell(row.get(k)) for k in self.columns})
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+        try:  # one write per row: a kill leaves a whole row or a half line that repair() drops
+            os.write(fd, buf.getvalue().encode())
+            os.fsync(fd)
+        finally:
+            os.close(fd)
 
 
 #: SCIP reports an unbounded dual bound as +-1e20 (its infinity); tables written before that
@@ -103,14 +113,35 @@ def read(path: str | Path) -> pd.DataFrame:
 
 
 def done_keys(path: str | Path) -> set[tuple]:
-    """Keys of the rows already in a table (for --resume)."""
+    """Keys of the rows already in a table (for --resume); a table without the key columns
+    (written before they were all recorded) has none."""
+    return set(key_rows(path))
+
+
+def key_rows(path: str | Path) -> dict[tuple, int]:
+    """{run key: row number} of a table's rows, read as text."""
     p = Path(path)
     if not p.exists() or p.stat().st_size == 0:
-        return set()
-    df = pd.read_csv(p, usecols=lambda c: c in KEY_COLUMNS, dtype=str, keep_default_na=False)
+        return {}
+    df = pd.read_csv(p, dtype=str, keep_default_na=False)
     if not all(c in df.columns for c in KEY_COLUMNS):
-        return set()
-    return set(map(tuple, df[list(KEY_COLUMNS)].itertuples(index=False, name=None)))
+        return {}
+    return {Run.key_of(rec): i for i, rec in enumerate(df.to_dict("records"))}
+
+
+def repair(path: str | Path) -> int:
+    """Drop a half-written last line (a run killed while writing its row): the file is cut
+    after its last complete line. Returns the number of bytes dropped."""
+    p = Path(path)
+    if not p.exists():
+        return 0
+    data = p.read_bytes()
+    if not data or data.endswith(b"\n"):
+        return 0
+    keep = data[:data.rfind(b"\n") + 1]
+    with open(p, "r+b") as fh:
+        fh.truncate(len(keep))
+    return len(data) - len(keep)
 
 
 def write_parquet(path: str | Path) -> Path | None:

@@ -14,10 +14,19 @@ from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, pa
 from .errors import InputError, TranslationTimeout
 from .scenario import Scenario, load
 from .solvers import DEFAULT_SOLVER, Status
+from .polish import polish
 from .verify import extract_plan, verify
 
-#: agreement tolerance on objectives, on top of the solvers' reported gaps
-AGREE_RTOL = 1e-6
+#: agreement (see :func:`agree`): a lower bound may exceed a verified polished plan's cost by
+#: BOUND_RTOL relative (rounding in the solvers' bounds) plus FEASTOL times the plan's
+#: sensitivity (the sum of its rows' multipliers): what a violation of FEASTOL, SCIP's
+#: feasibility tolerance and a bound on the polishing solver's, can move the cost by
+BOUND_RTOL = 1e-7
+FEASTOL = 1e-8
+#: two rows with the same discrete plan polish the same QCQP: their costs agree to this
+SAME_PLAN_RTOL = 1e-9
+#: Spot's time per translation (and per trace check) when the run has no time limit
+DEFAULT_TRANSLATE_LIMIT = 60.0
 
 
 def encoding_groups() -> set[str]:
@@ -70,8 +79,9 @@ def build(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     fm = build_footstep(scenario, formulation)
     facts = ENCODINGS[encoding]().encode(fm, f, translate_time_limit=translate_time_limit,
                                          semantics=semantics) or {}
-    secs = time.perf_counter() - t0 - facts.get("translate_seconds", 0.0)
-    return Instance(scenario, f, encoding, formulation, fm, facts, max(0.0, secs))
+    # the translation's wall time is inside t0..now (none on a cache hit); build time is the rest
+    secs = time.perf_counter() - t0 - facts.get("translate_wall_seconds", 0.0)
+    return Instance(scenario, f, encoding, formulation, fm, facts, secs)
 
 
 def size_row(inst: Instance) -> dict:
@@ -81,12 +91,13 @@ def size_row(inst: Instance) -> dict:
             "encoding_continuous": m.count("C", encoding_groups()),
             "automaton_states": inst.facts.get("automaton_states"),
             "automaton_transitions": inst.facts.get("automaton_transitions"),
-            "translate_seconds": inst.facts.get("translate_seconds", 0.0)}
+            "translate_seconds": inst.facts.get("translate_seconds", 0.0),
+            "translation_cached": inst.facts.get("translation_cached")}
 
 
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
           solver: str = DEFAULT_SOLVER, time_limit: float | None = None,
-          settings: dict | None = None, translate_time_limit: float | None = 60.0,
+          settings: dict | None = None, translate_time_limit: float | None = None,
           relaxation: bool = True, floor: bool = False, semantics: str = "ltlf") -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
 
@@ -97,6 +108,8 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     the plan's values (a convex QCQP): the distance of the MIP time to its limit.
     """
     check_semantics(semantics)
+    if translate_time_limit is None:  # Spot's translation and trace check get the run's limit
+        translate_time_limit = time_limit if time_limit is not None else DEFAULT_TRANSLATE_LIMIT
     row = {"scenario": scenario.name, "formula": scenario.formula, "horizon": scenario.horizon,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics}
     try:
@@ -117,12 +130,18 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
                solver_constraints=res.extra.get("solver_constraints"))
     if res.values is not None:
         poses, trace, feet = extract_plan(inst.fm, res.values)
-        chk = verify(scenario, inst.formula, poses, trace, res.objective, feet, semantics)
+        chk = verify(scenario, inst.formula, poses, trace, res.objective, feet, semantics,
+                     translate_time_limit)
         row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
                    footsteps=[list(p) for p in poses], objective_check=chk["objective_check"])
         if not chk["plan_ok"]:
             row["status"] = Status.ERROR
             row["message"] = "plan failed verification: " + "; ".join(chk["errors"])
+        row.update(polish(scenario, formulation, inst.model, res.values, trace, feet)
+                   if trace is not None else {"polish_ok": False, "objective_polished": None})
+        if trace is not None and not row["polish_ok"] and row["status"] != Status.ERROR:
+            row["status"] = Status.ERROR
+            row["message"] = "polished plan failed verification: " + row["polish_message"]
     elif res.status.has_plan:
         row["status"] = Status.ERROR
         row["message"] = "solver reported optimal without a solution"
@@ -168,11 +187,18 @@ def status_of(row: dict) -> Status:
 
 
 def agree(rows: list[dict]) -> tuple[bool, list[str]]:
-    """Same status, objectives equal within AGREE_RTOL plus the reported gaps, every plan verified."""
+    """The agreement criterion (README "Compare encodings"); returns (agree, problems).
+
+    Objectives are compared on polished plans (:mod:`footstep_ltl.polish`): ``p`` is the
+    cost of a plan verified at 1e-7, an upper bound on the optimum. A solver's dual bound
+    ``d`` (its objective minus its gap) is a lower bound on the optimum of its own model,
+    which is the same instance. So every ``d`` must lie below every ``p`` (BOUND_RTOL), and two
+    rows with the same discrete plan must have the same ``p`` (SAME_PLAN_RTOL). Besides: the
+    same proven status, no error, every plan verified, no plan where infeasibility was proved.
+    """
     problems = []
     rows = [r for r in rows if status_of(r).answered]  # a licence refusal: nothing to compare
     proven = [r for r in rows if status_of(r).proven]
-    opt = [r for r in proven if status_of(r) == Status.OPTIMAL]
     for r in rows:
         if status_of(r) == Status.ERROR:
             problems.append(f"{_label(r)}: error: {r.get('message', '')}")
@@ -180,22 +206,48 @@ def agree(rows: list[dict]) -> tuple[bool, list[str]]:
             problems.append(f"{_label(r)}: plan's trace fails the checkers")
     if len({status_of(r) for r in proven}) > 1:
         problems.append("status differs: " + ", ".join(f"{_label(r)}={r['status']}" for r in proven))
-    for a, b in itertools.combinations(opt, 2):
-        tol = AGREE_RTOL * max(1.0, abs(a["objective"])) + _gap_abs(a) + _gap_abs(b)
-        if abs(a["objective"] - b["objective"]) > tol:
-            problems.append(f"objective differs: {_label(a)}={a['objective']:.8g} "
-                            f"{_label(b)}={b['objective']:.8g}")
-    # a time-limited incumbent below a proven optimum is also a contradiction
-    for r in rows:
-        if status_of(r) == Status.TIME_LIMIT and r.get("objective") is not None:
-            for o in opt:
-                if r["objective"] < o["objective"] - AGREE_RTOL * max(1.0, abs(o["objective"])) - _gap_abs(o):
-                    problems.append(f"{_label(r)} found {r['objective']:.8g}, below the optimum "
-                                    f"{o['objective']:.8g} proven by {_label(o)}")
-            for o in proven:
-                if status_of(o) == Status.INFEASIBLE:
-                    problems.append(f"{_label(r)} found a plan, {_label(o)} proved infeasibility")
+    planned = [r for r in rows if _number(r.get("objective_polished")) is not None
+               and status_of(r) != Status.ERROR]
+    for a in rows:
+        d = _lower_bound(a)
+        for b in planned:
+            p = b["objective_polished"]
+            slack = BOUND_RTOL * max(1.0, abs(p)) + FEASTOL * (_number(b.get("polish_sensitivity")) or 0.0)
+            if d is not None and d > p + slack:
+                problems.append(f"{_label(a)} bounds the optimum below by {d:.10g}, above the verified "
+                                f"plan of {_label(b)} at {p:.10g}")
+    for a, b in itertools.combinations(planned, 2):
+        pa, pb = a["objective_polished"], b["objective_polished"]
+        if a.get("discrete_plan") and a.get("discrete_plan") == b.get("discrete_plan") and \
+                abs(pa - pb) > SAME_PLAN_RTOL * max(1.0, abs(pa)):
+            problems.append(f"same discrete plan, polished objectives differ: {_label(a)}={pa:.12g} "
+                            f"{_label(b)}={pb:.12g}")
+    for r in planned:
+        for o in proven:
+            if status_of(o) == Status.INFEASIBLE:
+                problems.append(f"{_label(r)} found a plan, {_label(o)} proved infeasibility")
     return not problems, problems
+
+
+def _number(v):
+    """A finite float, or None (rows read back from CSV carry NaN for missing numbers)."""
+    if v is None or isinstance(v, bool):
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _lower_bound(r) -> float | None:
+    """The row's proven lower bound on the optimum: the dual bound, else objective - gap."""
+    if status_of(r) not in (Status.OPTIMAL, Status.TIME_LIMIT):
+        return None
+    d = _number(r.get("dual_bound"))
+    if d is not None:
+        return d
+    obj, gap = _number(r.get("objective")), _number(r.get("gap"))
+    if obj is None or gap is None:
+        return None
+    return obj - gap * max(1.0, abs(obj))
 
 
 def _label(r) -> str:
@@ -204,12 +256,6 @@ def _label(r) -> str:
         if r.get(key, default) != default:
             parts.append(str(r[key]))
     return "/".join(parts)
-
-
-def _gap_abs(r) -> float:
-    if r.get("gap") is None or r.get("objective") is None:
-        return 0.0
-    return r["gap"] * max(1.0, abs(r["objective"]))
 
 
 def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMULATION,

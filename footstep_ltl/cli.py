@@ -14,11 +14,15 @@ import sys
 
 from . import api
 from .encodings.footstep import DEFAULT_FORMULATION
+from .scenario import MAX_HORIZON
 from .encodings.levers import LEVERS
 from .errors import InputError
+from .inputs import check_output
 from .solvers import DEFAULT_SOLVER, Status, parse_solver, usages
 
 EXIT_PROVEN, EXIT_UNPROVEN, EXIT_INPUT, EXIT_ERROR, EXIT_DISAGREE = 0, 1, 2, 3, 4
+#: the largest --time-limit (seconds)
+MAX_TIME_LIMIT = 1e7
 
 
 class _Parser(argparse.ArgumentParser):
@@ -42,20 +46,20 @@ def _positive(flag):
             v = float(text)
         except ValueError:
             raise InputError(f"{flag}: expected a number, got {text!r}") from None
-        if not (v > 0 and math.isfinite(v)):
-            raise InputError(f"{flag}: must be a positive number, got {text!r}")
+        if not (v > 0 and math.isfinite(v)) or v > MAX_TIME_LIMIT:
+            raise InputError(f"{flag}: must be a positive number of at most {MAX_TIME_LIMIT:g}, got {text[:40]!r}")
         return v
     return conv
 
 
-def _int_at_least(flag, lo):
+def _int_in(flag, lo, hi):
     def conv(text):
         try:
             v = int(text)
         except ValueError:
-            raise InputError(f"{flag}: expected an integer, got {text!r}") from None
-        if v < lo:
-            raise InputError(f"{flag}: must be at least {lo}, got {v}")
+            raise InputError(f"{flag}: expected an integer, got {text[:40]!r}") from None
+        if not lo <= v <= hi:
+            raise InputError(f"{flag}: must be from {lo} to {hi}, got {text[:40]}")
         return v
     return conv
 
@@ -63,7 +67,7 @@ def _int_at_least(flag, lo):
 def _instance_args(p, many_encodings=False):
     p.add_argument("scenario", help="scenario TOML file (or the name of a shipped one)")
     p.add_argument("--formula", help="LTLf formula in Spot syntax (default: the scenario's)")
-    p.add_argument("--horizon", type=_int_at_least("--horizon", 3), help="N, footsteps including the two fixed")
+    p.add_argument("--horizon", type=_int_in("--horizon", 3, MAX_HORIZON), help="N, footsteps including the two fixed")
     p.add_argument("--goal", type=_goal, help="x,y,theta")
     if many_encodings:
         p.add_argument("--encodings", default=",".join(api.ENCODINGS), help="comma-separated encodings")
@@ -145,12 +149,13 @@ def cmd_solve(args) -> int:
     return _exit_for([row])
 
 
-COMPARE_COLUMNS = [("encoding", "15"), ("status", "10"), ("objective", ">10.5f"), ("gap", ">8.1e"),
+COMPARE_COLUMNS = [("encoding", "15"), ("status", "10"), ("objective", ">10.6f"),
+                   ("objective_polished", ">12.8f"), ("gap", ">8.1e"),
                    ("encoding_binaries", ">6d"), ("binaries", ">6d"), ("continuous", ">6d"),
                    ("constraints", ">6d"), ("automaton_states", ">4d"), ("automaton_transitions", ">5d"),
                    ("translate_seconds", ">7.3f"), ("build_seconds", ">6.2f"), ("solve_seconds", ">8.2f"),
                    ("nodes", ">7d"), ("trace_ok", ">5")]
-HEADERS = {"encoding_binaries": "+bin", "binaries": "bin", "continuous": "cont", "constraints": "rows",
+HEADERS = {"objective_polished": "polished", "encoding_binaries": "+bin", "binaries": "bin", "continuous": "cont", "constraints": "rows",
            "automaton_states": "Q", "automaton_transitions": "E", "translate_seconds": "transl",
            "build_seconds": "build", "solve_seconds": "solve", "trace_ok": "ok"}
 
@@ -219,29 +224,101 @@ def _encoding_list(text: str):
     return encs
 
 
-def cmd_cross(args) -> int:
-    from .bench.cross import cross
-    sc = _load(args)
-    encs = _encoding_list(args.encodings)
-    solver = parse_solver(args.solver)
-    out = args.out or f"results/cross-{sc.name}.csv"
-    api.check_semantics(args.semantics)
-    res = cross(sc, args.random, args.seed, args.size, encs, args.formulation, solver,
-                args.time_limit, out, quiet=args.quiet, semantics=args.semantics)
+def _cross_formulas(args, sc):
+    """The formulas of a cross-check from exactly one of --random, --patterns, --formulas."""
+    from .bench import cross as cr
+    given = [f for f, v in (("--random", args.random), ("--patterns", args.patterns),
+                            ("--formulas", args.formulas)) if v is not None]
+    if len(given) != 1:
+        raise InputError("give exactly one of --random N, --patterns FAMILY or --formulas FILE"
+                         + (f" (got {' and '.join(given)})" if given else ""))
+    if args.random is not None:
+        if args.seed is None:
+            raise InputError("--seed: required with --random")
+        props = sc.propositions if sc.contact_ordering else sc.region_names
+        return cr.random_formulas(props, args.random, args.seed, args.size), f"random, seed {args.seed}"
+    if args.patterns is not None:
+        return cr.pattern_formulas(args.patterns, sc.region_names), f"{args.patterns} patterns"
+    texts = cr.file_formulas(args.formulas)
+    for n, t in enumerate(texts, 1):  # every formula checked before anything runs
+        try:
+            sc.with_(formula=t)
+        except InputError as exc:
+            raise InputError(f"{args.formulas}: formula {n}: {exc.message}") from None
+    return texts, args.formulas
+
+
+def _print_disagreements(res) -> None:
     for d in res["disagreements"]:
         print(f"DISAGREE on {d['formula']}")
         for p in d["problems"]:
             print("  " + p)
         for r in d["rows"]:
             print(f"    {r['encoding']}: {r['status']} objective {_fmt(r.get('objective'), '.8g')} "
+                  f"polished {_fmt(r.get('objective_polished'), '.10g')} "
                   f"trace {' '.join(r['trace'] or []) or '-'} trace_ok {r.get('trace_ok')}")
+
+
+def cmd_cross(args) -> int:
+    from .bench.cross import cross
+    sc = _load(args)
+    encs = _encoding_list(args.encodings)
+    solver = parse_solver(args.solver)
+    api.check_semantics(args.semantics)
+    api.check_formulation(args.formulation)
+    formulas, source = _cross_formulas(args, sc)
+    out = args.out or f"results/cross-{sc.name}.csv"
+    check_output(out, "out", (".csv",))
+    res = cross(sc, formulas=formulas, seed=args.seed, encodings=encs, formulation=args.formulation,
+                solver=solver, time_limit=args.time_limit, out=out, quiet=args.quiet,
+                semantics=args.semantics, jobs=args.jobs, resume=args.resume)
+    _print_disagreements(res)
     c = res["counts"]
-    print(f"{len(res['formulas'])} formulas x {len(encs)} encodings on {sc.name} (N = {sc.horizon}, seed {args.seed}): "
-          f"{c['satisfiable']} satisfiable, {c['unsatisfiable']} unsatisfiable, {c['time_limit']} time-limited, "
-          f"{c['disagree']} disagreements; table {out}")
+    print(f"{len(res['formulas'])} formulas x {len(encs)} encodings on {sc.name} (N = {sc.horizon}, {source}, "
+          f"{args.semantics}): {c['satisfiable']} satisfiable, {c['unsatisfiable']} unsatisfiable, "
+          f"{c['time_limit']} time-limited, {c['disagree']} disagreements; table {out}")
     if c["disagree"]:
         return EXIT_DISAGREE
     return EXIT_UNPROVEN if c["time_limit"] else EXIT_PROVEN
+
+
+def _bench_cross(suite, args) -> int:
+    """A cross-check suite: every [[cross]] entry into one table."""
+    from pathlib import Path
+    from .bench import cross as cr
+    out = args.out or f"results/{suite.name}.csv"
+    check_output(out, "out", (".csv",))
+    plans = []
+    for c in suite.cross:  # every entry's formulas made and checked before the table is touched
+        sc = c["scenario_obj"]
+        if "patterns" in c:
+            formulas = cr.pattern_formulas(c["patterns"], sc.region_names)
+        elif "formulas" in c:
+            formulas = cr.file_formulas(c["formulas"])
+        else:
+            props = sc.propositions if sc.contact_ordering else sc.region_names
+            formulas = cr.random_formulas(props, c["random"], c["seed"], tuple(c["size"]))
+        for t in formulas:
+            sc.with_(formula=t)
+        plans.append((c, sc, formulas))
+    if not args.resume and Path(out).exists():
+        Path(out).unlink()
+    total = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}
+    for c, sc, formulas in plans:
+        res = cr.cross(sc, formulas=formulas, seed=c["seed"] if "random" in c or not
+                       ("patterns" in c or "formulas" in c) else None, encodings=c["encodings"],
+                       formulation=c["formulation"], solver=c["solver"],
+                       time_limit=args.time_limit or c["time_limit"], out=out, quiet=args.quiet,
+                       semantics=c["semantics"], jobs=args.jobs, resume=True, name=c["name"],
+                       suite=suite.name, settings=c["settings"], fresh=False)
+        _print_disagreements(res)
+        cnt = res["counts"]
+        print(f"{c['name']}: {len(formulas)} formulas: {cnt['satisfiable']} satisfiable, "
+              f"{cnt['unsatisfiable']} unsatisfiable, {cnt['time_limit']} time-limited, "
+              f"{cnt['disagree']} disagreements")
+        total = {k: total[k] + cnt[k] for k in total}
+    print(f"{suite.name}: {total}; table {out}")
+    return EXIT_DISAGREE if total["disagree"] else (EXIT_UNPROVEN if total["time_limit"] else EXIT_PROVEN)
 
 
 def cmd_bench(args) -> int:
@@ -249,18 +326,11 @@ def cmd_bench(args) -> int:
     from .bench.table import read, write_parquet
     suite = harness.load_suite(args.suite, args.repeat, args.time_limit)
     if suite.kind == "cross":
-        c = suite.cross
-        from .bench.cross import cross
-        from .scenario import load
-        sc = load(c["scenario"]).with_(horizon=c.get("horizon"))
-        out = args.out or f"results/{suite.name}.csv"
-        res = cross(sc, c.get("random", 100), c.get("seed", 1), tuple(c.get("size", [5, 15])),
-                    c.get("encodings", list(api.ENCODINGS)), DEFAULT_FORMULATION, DEFAULT_SOLVER,
-                    args.time_limit or c.get("time_limit"), out, quiet=args.quiet)
-        cnt = res["counts"]
-        print(f"{suite.name}: {cnt}; table {out}")
-        return EXIT_DISAGREE if cnt["disagree"] else EXIT_PROVEN
+        return _bench_cross(suite, args)
     out = args.out or f"results/{suite.name}.csv"
+    check_output(out, "out", (".csv",))
+    if args.cluster is not None:
+        harness.check_cluster(args.cluster)
     rows = harness.run_runs(suite.runs, out, jobs=args.jobs, cluster=args.cluster,
                             resume=args.resume, quiet=args.quiet)
     df = read(out)
@@ -338,19 +408,23 @@ def build_parser() -> argparse.ArgumentParser:
 
     x = sub.add_parser("cross", help="cross-check encodings on random formulas")
     _instance_args(x, many_encodings=True)
-    x.add_argument("--random", type=_int_at_least("--random", 1), required=True, help="number of formulas")
-    x.add_argument("--seed", type=_int_at_least("--seed", 0), required=True)
+    x.add_argument("--random", type=_int_in("--random", 1, 100_000), help="number of random formulas")
+    x.add_argument("--seed", type=_int_in("--seed", 0, 2 ** 31 - 1), help="seed of the random formulas")
     x.add_argument("--size", type=_size, default=(5, 15), help="formula tree sizes a:b")
+    x.add_argument("--patterns", help="a family of Spot's patterns: dac, eh, sb or p")
+    x.add_argument("--formulas", help="a file of formulas, one per line")
     x.add_argument("--out", help="CSV table (default results/cross-NAME.csv)")
+    x.add_argument("--jobs", type=_int_in("--jobs", 1, 64), default=1, help="parallel local processes")
+    x.add_argument("--resume", action="store_true", help="skip the runs already in the table")
     x.add_argument("--quiet", action="store_true", help="no progress bar")
     x.set_defaults(func=cmd_cross)
 
     b = sub.add_parser("bench", help="run a benchmark suite (bench/suites/NAME.toml)")
     b.add_argument("suite")
     b.add_argument("--out", help="CSV table (default results/SUITE.csv)")
-    b.add_argument("--repeat", type=_int_at_least("--repeat", 1))
+    b.add_argument("--repeat", type=_int_in("--repeat", 1, 1000))
     b.add_argument("--time-limit", type=_positive("--time-limit"))
-    b.add_argument("--jobs", type=_int_at_least("--jobs", 1), default=1,
+    b.add_argument("--jobs", type=_int_in("--jobs", 1, 64), default=1,
                    help="parallel local processes (timings then disturb each other)")
     b.add_argument("--cluster", help="address of a running Dask distributed scheduler")
     b.add_argument("--resume", action="store_true", help="skip runs already in the table")
@@ -360,7 +434,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reach", help="accessibility: can footstep K (or earlier) be in a region?")
     r.add_argument("scenario")
     r.add_argument("--region", required=True)
-    r.add_argument("--within", type=_int_at_least("--within", 1), required=True, help="K, a footstep number (1-based)")
+    r.add_argument("--within", type=_int_in("--within", 1, MAX_HORIZON), required=True, help="K, a footstep number (1-based)")
     r.add_argument("--min", action="store_true", help="search the smallest K up to --within")
     r.add_argument("--encoding", default="direct-tight", help=f"one of {api.ENCODINGS.choices()}")
     _formulation_arg(r)

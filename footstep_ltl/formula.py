@@ -13,6 +13,7 @@ infinite-word meaning (X at the end looks at the repeated last letter; X and X[!
 from __future__ import annotations
 
 from functools import lru_cache
+import re
 
 import spot
 
@@ -26,28 +27,125 @@ SUPPORTED = {"tt", "ff", "ap", "Not", "And", "Or", "Implies", "Equiv", "Xor",
              "X", "strong_X", "U", "R", "W", "M", "F", "G"}
 
 
+#: documented limits of a formula (README "Semantics"): longer, deeper or larger ones are refused
+MAX_FORMULA_CHARS = 10_000
+MAX_FORMULA_DEPTH = 100
+MAX_FORMULA_NODES = 1_000
+MAX_RANGE_BOUND = 200
+#: names Spot reads as operators or constants when they stand alone
+RESERVED = {"true", "false", "TRUE", "FALSE", "True", "False", "X", "F", "G", "U", "R", "W", "M", "V",
+            "xor", "implies", "equiv", "not", "and", "or"} | set(FEET)
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_OPERATORS = re.compile(r"[FGX]+")
+_TOKEN = re.compile(r'"[^"]*"|[A-Za-z_][A-Za-z0-9_]*|\[\s*(\d+)\s*:\s*(\d*)\s*!?\s*\]|\[\s*!?\s*(\d+)\s*!?\s*\]|[{}]')
+
+
+def proposition_problem(name) -> str:
+    """Why ``name`` cannot be a region proposition ('' when it can): it must be an ASCII
+    name that Spot reads as exactly that one atom (``FR4`` is ``F R4``, ``X`` an operator,
+    ``TRUE`` a constant), not a foot, and not start with ``__`` (Spot's ``from_ltlf`` and this
+    project use such names internally)."""
+    if not isinstance(name, str) or not _NAME.fullmatch(name) or len(name) > 64:
+        return "must be 1 to 64 ASCII letters, digits or _, not starting with a digit"
+    if name in RESERVED or name.startswith("__"):
+        return "is reserved (an operator, a constant, a foot or an internal name)"
+    try:
+        f = spot.formula(name)
+    except SyntaxError:
+        return "is not read by Spot as a proposition"
+    if f.kind() != spot.op_ap or f.ap_name() != name:
+        return f"is read by Spot as {str(f)!r}, not as one proposition"
+    return ""
+
+
 def parse(text: str, propositions: list[str] | None = None, where: str | None = "formula",
           param: str | None = None) -> spot.formula:
-    """Parse ``text`` with Spot; refuse SERE operators and propositions not in ``propositions``.
-    The InputError's message starts with ``where`` (when given) and carries ``param``."""
+    """Parse ``text`` with Spot; refuse what Spot would read leniently or as something else
+    (a parse diagnostic, a SERE, an empty or over-long range, a name that is neither an
+    operator nor a proposition), formulas beyond the size limits, and propositions not in
+    ``propositions``. The InputError's message starts with ``where`` (when given) and carries
+    ``param``."""
     def refuse(message):
         return InputError(f"{where}: {message}" if where else message, param)
 
-    try:
-        f = spot.formula(text)
-    except SyntaxError as exc:
-        first = str(exc).strip().splitlines()
-        detail = " ".join(line.strip() for line in first[1:3]) if len(first) > 1 else first[0]
-        raise refuse(f"cannot parse {text!r}: {detail}") from None
+    if not isinstance(text, str) or not text.strip():
+        raise refuse("empty formula")
+    if len(text) > MAX_FORMULA_CHARS:
+        raise refuse(f"the formula has {len(text)} characters, more than {MAX_FORMULA_CHARS}")
+    shown = text if len(text) <= 80 else text[:80] + "..."
+    names, quoted = _check_tokens(text, shown, refuse)
+    res = spot.parse_infix_psl(text)
+    if res.errors or res.f is None:
+        try:
+            spot.formula(text)
+            detail = "Spot reports a parse error"
+        except SyntaxError as exc:
+            lines = str(exc).strip().splitlines()
+            detail = " ".join(line.strip() for line in lines[1:3]) if len(lines) > 1 else lines[0]
+        raise refuse(f"cannot parse {shown!r}: {detail}")
+    f = res.f
+    again = spot.parse_infix_psl(quoted)
+    if again.errors or again.f != f:  # e.g. F R4 R1 is F(R4 R 1), FR4 is F R4
+        raise refuse(f"Spot does not read {shown!r} as written (with every name a proposition it "
+                     f"would be {quoted[:80]!r}); put spaces or parentheses between operators and names")
+    _check_size(f, shown, refuse)
     bad = sorted({sub.kindstr() for sub in subformulas(f)} - SUPPORTED)
     if bad:
-        raise refuse(f"{text!r} uses unsupported operator(s) {', '.join(bad)} (only LTL operators, no SERE)")
+        raise refuse(f"{shown!r} uses unsupported operator(s) {', '.join(bad)} (only LTL operators, no SERE)")
     if propositions is not None:
-        unknown = sorted(set(atoms(f)) - set(propositions))
+        unknown = sorted((names | set(atoms(f))) - set(propositions))
         if unknown:
-            raise refuse(f"proposition(s) {', '.join(unknown)} name no region"
-                         f" (regions: {', '.join(propositions)})")
+            raise refuse(f"{', '.join(unknown)} is neither an operator nor a proposition of the map"
+                         f" (regions: {', '.join(p for p in propositions if p not in FEET)}); "
+                         f"write operators apart from names (F R4, not FR4)")
     return f
+
+
+def _check_tokens(text: str, shown: str, refuse) -> tuple[set[str], str]:
+    """(the names the text spells outside operators, the text with every such name quoted);
+    refuses SEREs, empty ranges and ranges beyond MAX_RANGE_BOUND."""
+    names = set()
+
+    def visit(m):
+        tok = m.group(0)
+        if tok in "{}":
+            raise refuse(f"{shown!r}: braces are SERE syntax; the planner's language is LTL")
+        if tok.startswith("["):
+            nums = [int(g) for g in m.groups() if g]
+            if any(v > MAX_RANGE_BOUND for v in nums):
+                raise refuse(f"{shown!r}: range {tok} goes beyond {MAX_RANGE_BOUND}")
+            if m.group(1) and m.group(2) and int(m.group(1)) > int(m.group(2)):
+                raise refuse(f"{shown!r}: empty range {tok} (its start is after its end)")
+            return tok
+        if not tok.startswith('"') and (tok in RESERVED - set(FEET) or _OPERATORS.fullmatch(tok)):
+            return tok  # an operator, a constant, or a run of unary operators such as GF
+        name = tok[1:-1] if tok.startswith('"') else tok
+        names.add(name)
+        return f'"{name}"'
+
+    return names, _TOKEN.sub(visit, text)
+
+
+def _check_size(f: spot.formula, shown: str, refuse) -> None:
+    """Refuse formulas with more than MAX_FORMULA_NODES distinct subformulas or deeper than
+    MAX_FORMULA_DEPTH (iteratively: a deep formula must not exhaust Python's stack)."""
+    depth, stack, n = {}, [(f, False)], 0
+    while stack:
+        g, expanded = stack.pop()
+        key = str(g)
+        if expanded:
+            depth[key] = 1 + max((depth.get(str(c), 0) for c in g), default=0)
+            if depth[key] > MAX_FORMULA_DEPTH:
+                raise refuse(f"{shown!r} is nested {depth[key]} deep, more than {MAX_FORMULA_DEPTH}")
+            continue
+        if key in depth:
+            continue
+        n += 1
+        if n > MAX_FORMULA_NODES:
+            raise refuse(f"{shown!r} has more than {MAX_FORMULA_NODES} distinct subformulas")
+        depth[key] = 0
+        stack.append((g, True))
+        stack.extend((c, False) for c in g)
 
 
 def subformulas(f: spot.formula):
@@ -153,3 +251,30 @@ def holds(f: spot.formula, trace: list, feet: list | None = None, semantics: str
 
     nodes = {str(g): g for g in subformulas(f)}
     return sat(str(f), 0)
+
+
+_BINARY = {"Implies": "->", "Equiv": "<->", "Xor": "xor", "U": "U", "R": "R", "W": "W", "M": "M"}
+_UNARY = {"Not": "!", "X": "X ", "strong_X": "X[!] ", "F": "F ", "G": "G "}
+
+
+def to_text(f: spot.formula) -> str:
+    """The formula in Spot syntax with operators set apart from names (Spot itself prints
+    F(R4) as ``FR4``, which :func:`parse` refuses as ambiguous): parse(to_text(f)) == f."""
+    kind = f.kindstr()
+    if kind in ("tt", "ff"):
+        return "true" if kind == "tt" else "false"
+    if kind == "ap":
+        return f.ap_name()
+
+    def sub(g):
+        t = to_text(g)
+        return t if g.kindstr() in ("tt", "ff", "ap") else f"({t})"
+
+    ch = list(f)
+    if kind in _UNARY:
+        return _UNARY[kind] + sub(ch[0])
+    if kind in ("And", "Or"):
+        return (" & " if kind == "And" else " | ").join(sub(c) for c in ch)
+    if kind in _BINARY:
+        return f"{sub(ch[0])} {_BINARY[kind]} {sub(ch[1])}"
+    raise ValueError(f"unsupported operator {kind}")

@@ -9,16 +9,49 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 import math
 from pathlib import Path
+import re
 import tomllib
 
 import numpy as np
 
 from .errors import InputError
+from .inputs import read_text_input
 from . import formula as fl
+
+#: the largest scenario file read
+MAX_SCENARIO_BYTES = 4 * 1024 * 1024
 
 PAPER_OFFSETS = ((0.0, 0.1), (0.0, -0.8))
 PAPER_RADII = (0.55, 0.55)
 PAPER_MAX_TURN = math.pi / 8
+
+#: documented limits of a scenario (README "Scenarios"): beyond them the file is refused
+MAX_HORIZON = 200
+MAX_COORDINATE = 1e4        # metres, for every coordinate, offset and radius
+MAX_WEIGHT = 1e6            # cost weights
+MAX_REGIONS = 200
+MAX_VERTICES = 1000
+#: the theta range of the footstep model (the scripts' rows theta <= pi, -theta <= pi/2)
+THETA_RANGE = (-math.pi / 2, math.pi)
+
+
+def _check_convex_simple(pts, name: str, where: str) -> None:
+    """A counter-clockwise vertex list bounds a convex, simple polygon iff no turn is
+    clockwise and the turns add up to one full turn (a pentagram or a square wound twice
+    turns two full turns)."""
+    n, total = len(pts), 0.0
+    for i in range(n):
+        (x0, y0), (x1, y1), (x2, y2) = pts[i], pts[(i + 1) % n], pts[(i + 2) % n]
+        ax, ay, bx, by = x1 - x0, y1 - y0, x2 - x1, y2 - y1
+        if math.hypot(ax, ay) < 1e-12:
+            raise InputError(f"{where}: region {name}: repeated vertex")
+        cross = ax * by - ay * bx
+        if cross < -1e-12 * max(1.0, math.hypot(ax, ay) * math.hypot(bx, by)):
+            raise InputError(f"{where}: region {name}: polygon is not convex")
+        total += math.atan2(cross, ax * bx + ay * by)
+    if abs(total - 2 * math.pi) > 1e-6:
+        raise InputError(f"{where}: region {name}: polygon is not simple (its boundary winds "
+                         f"{total / (2 * math.pi):.0f} times)")
 
 
 @dataclass(frozen=True)
@@ -36,8 +69,8 @@ class Region:
     @staticmethod
     def from_vertices(name: str, vertices, where: str) -> "Region":
         pts = [tuple(map(float, v)) for v in vertices]
-        if len(pts) < 3:
-            raise InputError(f"{where}: region {name}: a polygon needs at least 3 vertices")
+        if not 3 <= len(pts) <= MAX_VERTICES:
+            raise InputError(f"{where}: region {name}: a polygon needs 3 to {MAX_VERTICES} vertices")
         area2 = sum(pts[i][0] * pts[(i + 1) % len(pts)][1] - pts[(i + 1) % len(pts)][0] * pts[i][1]
                     for i in range(len(pts)))
         if abs(area2) < 1e-12:
@@ -45,12 +78,10 @@ class Region:
         if area2 < 0:
             pts.reverse()
         n = len(pts)
+        _check_convex_simple(pts, name, where)
         A, b = [], []
         for i in range(n):
-            (x0, y0), (x1, y1), (x2, y2) = pts[i], pts[(i + 1) % n], pts[(i + 2) % n]
-            cross = (x1 - x0) * (y2 - y1) - (y1 - y0) * (x2 - x1)
-            if cross < -1e-12:
-                raise InputError(f"{where}: region {name}: polygon is not convex")
+            (x0, y0), (x1, y1) = pts[i], pts[(i + 1) % n]
             # outward normal of edge (x0, y0) -> (x1, y1) for a counter-clockwise polygon
             nx, ny = y1 - y0, -(x1 - x0)
             norm = math.hypot(nx, ny)
@@ -119,12 +150,15 @@ class Scenario:
             fl.parse(formula, self.propositions, where=None, param="formula")
             out = replace(out, formula=formula)
         if horizon is not None:
-            if horizon < 3:
-                raise InputError(f"must be at least 3 (two fixed footsteps and one more), got {horizon}",
-                                 "horizon")
+            if isinstance(horizon, bool) or not isinstance(horizon, int) or not 3 <= horizon <= MAX_HORIZON:
+                raise InputError(f"must be an integer from 3 (two fixed footsteps and one more) to "
+                                 f"{MAX_HORIZON}, got {horizon!r}", "horizon")
             out = replace(out, horizon=int(horizon))
         if goal is not None:
-            out = replace(out, goal=_vec(goal, 3, "goal", where))
+            try:
+                out = replace(out, goal=_pose(list(goal), "goal", where, theta_range=GOAL_THETA))
+            except InputError as exc:
+                raise InputError(exc.message.removeprefix(f"{where}: "), "goal") from None
         return out
 
     def to_dict(self) -> dict:
@@ -178,17 +212,32 @@ _TOP = {"name", "description", "horizon", "formula", "goal", "start", "regions",
 _REQUIRED = {"name", "horizon", "formula", "goal", "start", "regions"}
 
 
-def _vec(value, n: int, key: str, where: str) -> tuple[float, ...]:
+def _vec(value, n: int, key: str, where: str, limit: float = MAX_COORDINATE) -> tuple[float, ...]:
     if not isinstance(value, (list, tuple)) or len(value) != n:
         raise InputError(f"{where}: {key} must be a list of {n} numbers")
     out = []
     for v in value:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise InputError(f"{where}: {key} must be a list of {n} numbers, got {v!r}")
-        if not math.isfinite(v):
+        if isinstance(v, float) and not math.isfinite(v):
             raise InputError(f"{where}: {key} contains a non-finite number ({v})")
+        if abs(v) > limit:
+            raise InputError(f"{where}: {key}: {str(v)[:30]} is beyond the limit of {limit:g} in magnitude")
         out.append(float(v))
     return tuple(out)
+
+
+#: the goal's theta may lie anywhere within one turn of the model's range
+GOAL_THETA = (-2 * math.pi, 2 * math.pi)
+
+
+def _pose(value, key: str, where: str, theta_range=THETA_RANGE) -> tuple[float, float, float]:
+    """x, y, theta with |x|, |y| <= MAX_COORDINATE and theta in ``theta_range``."""
+    x, y, th = _vec(value, 3, key, where)
+    lo, hi = theta_range
+    if not lo - 1e-12 <= th <= hi + 1e-12:
+        raise InputError(f"{where}: {key}: theta {th:g} lies outside [{lo:.4f}, {hi:.4f}]")
+    return x, y, th
 
 
 def _table(data, key: str, allowed: set[str], where: str) -> dict:
@@ -207,7 +256,7 @@ def from_dict(data: dict, where: str = "<scenario>") -> Scenario:
     name = _name(data["name"], where)
     horizon = _horizon(data["horizon"], where)
     formula = _formula(data["formula"], where)
-    goal = _vec(data["goal"], 3, "goal", where)
+    goal = _pose(data["goal"], "goal", where, theta_range=GOAL_THETA)
     left, right = _start(data["start"], where)
     regions = _regions(data["regions"], where)
     kw = {**_reachability(data, where), **_cost(data, where), **_contact_ordering(data, where)}
@@ -230,16 +279,18 @@ def _check_keys(data: dict, where: str) -> None:
 
 
 def _name(name, where: str) -> str:
-    if not isinstance(name, str) or not name:
-        raise InputError(f"{where}: name must be a non-empty string")
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}", name):
+        raise InputError(f"{where}: name must be 1 to 100 letters, digits, '.', '_' or '-' "
+                         f"(it names output files), got {str(name)[:60]!r}")
     return name
 
 
 def _horizon(horizon, where: str) -> int:
     if isinstance(horizon, bool) or not isinstance(horizon, int):
         raise InputError(f"{where}: horizon must be an integer")
-    if horizon < 3:
-        raise InputError(f"{where}: horizon must be at least 3 (two fixed footsteps and one more), got {horizon}")
+    if not 3 <= horizon <= MAX_HORIZON:
+        raise InputError(f"{where}: horizon must be from 3 (two fixed footsteps and one more) to "
+                         f"{MAX_HORIZON}, got {horizon}")
     return horizon
 
 
@@ -260,12 +311,12 @@ def _start(start, where: str):
     start = _table(start, "start", {"left", "right"}, where)
     if set(start) != {"left", "right"}:
         raise InputError(f"{where}: [start] needs both left and right")
-    return _vec(start["left"], 3, "start.left", where), _vec(start["right"], 3, "start.right", where)
+    return _pose(start["left"], "start.left", where), _pose(start["right"], "start.right", where)
 
 
 def _regions(raw, where: str) -> tuple[Region, ...]:
-    if not isinstance(raw, list) or not raw:
-        raise InputError(f"{where}: regions must be a non-empty array of tables [[regions]]")
+    if not isinstance(raw, list) or not raw or len(raw) > MAX_REGIONS:
+        raise InputError(f"{where}: regions must be an array of 1 to {MAX_REGIONS} tables [[regions]]")
     regions = [_region(r, i, where) for i, r in enumerate(raw)]
     names = [r.name for r in regions]
     dup = sorted({n for n in names if names.count(n) > 1})
@@ -277,9 +328,9 @@ def _regions(raw, where: str) -> tuple[Region, ...]:
 def _region(r, i: int, where: str) -> Region:
     r = _table(r, f"regions[{i}]", {"name", "box", "vertices", "reachability"}, where)
     rname = r.get("name")
-    if not isinstance(rname, str) or not rname.isidentifier() or rname in ("true", "false") + FEET:
-        raise InputError(f"{where}: regions[{i}] needs a name usable as a proposition, not "
-                         f"true, false, left or right (got {rname!r})")
+    why = fl.proposition_problem(rname)
+    if why:
+        raise InputError(f"{where}: regions[{i}]: name {str(rname)[:40]!r} {why}")
     if ("box" in r) == ("vertices" in r):
         raise InputError(f"{where}: region {rname}: give exactly one of box or vertices")
     if "box" in r:
@@ -303,8 +354,8 @@ def _reachability(data: dict, where: str) -> dict:
             kw["offsets"], kw["radii"] = _circles(reach, "reachability", where)
         if "max_turn" in reach:
             (mt,) = _vec([reach["max_turn"]], 1, "reachability.max_turn", where)
-            if mt <= 0:
-                raise InputError(f"{where}: reachability.max_turn must be positive")
+            if not 0 < mt <= math.pi:
+                raise InputError(f"{where}: reachability.max_turn must be in (0, pi]")
             kw["max_turn"] = mt
     return kw
 
@@ -315,7 +366,7 @@ def _cost(data: dict, where: str) -> dict:
         cost = _table(data["cost"], "cost", {"goal_weight", "step_weight"}, where)
         for key in ("goal_weight", "step_weight"):
             if key in cost:
-                w = _vec(cost[key], 3, f"cost.{key}", where)
+                w = _vec(cost[key], 3, f"cost.{key}", where, limit=MAX_WEIGHT)
                 if any(v < 0 for v in w):
                     raise InputError(f"{where}: cost.{key} must be non-negative")
                 kw[key] = w
@@ -324,23 +375,23 @@ def _cost(data: dict, where: str) -> dict:
 
 def _contact_ordering(data: dict, where: str) -> dict:
     co = data.get("contact_ordering", False)
-    if co not in (True, False, "free"):
+    if not (isinstance(co, bool) or co == "free"):
         raise InputError(f"{where}: contact_ordering must be true, false or \"free\", got {co!r}")
     return {"contact_ordering": co} if co else {}
 
 
 def load(path: str | Path) -> Scenario:
     """Load a scenario file; a bare name (e.g. ``paper-until``) is a shipped scenario."""
-    p = Path(path)
-    if not p.exists() and not p.suffix and (scenario_dir() / f"{p.name}.toml").exists():
-        p = scenario_dir() / f"{p.name}.toml"
     where = str(path)
+    p = Path(path)
     try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise InputError(f"{where}: no such scenario file") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise InputError(f"{where}: cannot read scenario: {exc.__class__.__name__}") from None
+        shipped = not p.exists() and not p.suffix and "/" not in where and \
+            (scenario_dir() / f"{p.name}.toml").exists()
+    except OSError:
+        shipped = False
+    if shipped:
+        p = scenario_dir() / f"{p.name}.toml"
+    text = read_text_input(p if shipped else path, "scenario file", MAX_SCENARIO_BYTES)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -69,9 +69,11 @@ def extract_plan(fm, values):
     return poses, trace, fm.feet_of(values)
 
 
-def check_geometry(scenario, poses, trace, feet=None) -> list[str]:
+def check_geometry(scenario, poses, trace, feet=None, tol: float = None) -> list[str]:
     """Every geometric constraint of the footstep model, recomputed from the poses; ``feet``
-    (the foot of each footstep) defaults to the fixed alternation."""
+    (the foot of each footstep) defaults to the fixed alternation; ``tol`` (default TOL) is the
+    allowed violation of each row."""
+    tol = TOL if tol is None else tol
     sc = scenario
     errors = []
     if trace is None:
@@ -86,15 +88,15 @@ def check_geometry(scenario, poses, trace, feet=None) -> list[str]:
             if feet[k] == feet[k - 1]:
                 errors.append(f"footsteps {k} and {k + 1} are both {feet[k]} (alternation required)")
     for k, ((x, y, th), r) in enumerate(zip(poses, trace)):
-        if not sc.region(r).contains(x, y, TOL):
+        if not sc.region(r).contains(x, y, tol):
             errors.append(f"footstep {k + 1} at ({x:.4f}, {y:.4f}) is outside its region {r}")
-        if not (THETA_RANGE[0] - TOL <= th <= THETA_RANGE[1] + TOL):
+        if not (THETA_RANGE[0] - tol <= th <= THETA_RANGE[1] + tol):
             errors.append(f"footstep {k + 1}: theta {th:.4f} outside [{THETA_RANGE[0]:.4f}, {THETA_RANGE[1]:.4f}]")
     for k, pose in ((0, sc.start_left), (1, sc.start_right)):
-        if max(abs(a - b) for a, b in zip(poses[k], pose)) > TOL:
+        if max(abs(a - b) for a, b in zip(poses[k], pose)) > tol:
             errors.append(f"footstep {k + 1} is not at its fixed start pose")
     for k in range(1, len(poses)):
-        if abs(poses[k][2] - poses[k - 1][2]) > sc.max_turn + TOL:
+        if abs(poses[k][2] - poses[k - 1][2]) > sc.max_turn + tol:
             errors.append(f"footstep {k + 1}: turn {poses[k][2] - poses[k - 1][2]:.4f} exceeds {sc.max_turn:.4f}")
     for k in range(2, len(poses)):
         x0, y0, th0 = poses[k - 1]
@@ -107,7 +109,7 @@ def check_geometry(scenario, poses, trace, feet=None) -> list[str]:
             for (px, py), rad in zip(_centres(offsets, feet[k]), radii):
                 cx, cy = x0 + c * px - s * py, y0 + s * px + c * py
                 d = math.hypot(poses[k][0] - cx, poses[k][1] - cy)
-                if d > rad + TOL:
+                if d > rad + tol:
                     errors.append(f"footstep {k + 1}: {d:.5f} from a {what} centre, radius {rad}")
     return errors
 
@@ -119,6 +121,9 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
     its last letter forever, against ``translate(f)``; LTLf: the trace with the alive
     proposition, then !alive forever, against ``translate(from_ltlf(f))``). It shares no code
     with the product encodings' tabulated automata."""
+    key = (str(formula), tuple(trace), tuple(feet or ()), tuple(regions), semantics)
+    if key in _TRACE_CACHE:  # the same trace checked before (another encoding's plan)
+        return _TRACE_CACHE[key]
     errors = []
     ev = fl.holds(formula, trace, feet, semantics)
     letters = fl.alphabet(regions, formula)
@@ -133,17 +138,27 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
         errors.append("trace rejected by Spot's automaton")
     if ev != aut_ok:
         errors.append("the two trace checkers disagree")
+    if len(_TRACE_CACHE) > 4096:
+        _TRACE_CACHE.clear()
+    _TRACE_CACHE[key] = (ev and aut_ok, list(errors))
     return ev and aut_ok, errors
 
 
+#: verdicts of check_trace by (formula, trace, feet, regions, semantics): deterministic, so a
+#: plan with the same trace as an earlier one is not checked again
+_TRACE_CACHE: dict = {}
+
+
 ALIVE = "__alive"
+#: the trace check's process may grow by this many bytes
+MEMORY_LIMIT = 2 * 1024 ** 3
 
 
 def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None = 60.0) -> bool:
     """Spot's own verdict on the word ``w`` (a list of letters): the lasso word intersected with
     Spot's automaton for the formula, in a process bounded by ``time_limit`` (None: no bound)."""
     return with_time_limit(_spot_accepts_now, (str(formula), w, letters, semantics), time_limit,
-                           "checking the trace")
+                           "checking the trace", memory_limit=MEMORY_LIMIT)
 
 
 def _spot_accepts_now(text, w, letters, semantics) -> bool:
@@ -164,7 +179,8 @@ def _spot_accepts_now(text, w, letters, semantics) -> bool:
     return bool(spot.parse_word(text).as_automaton().intersects(aut))
 
 
-def verify(scenario, formula, poses, trace, objective_value, feet=None, semantics="ltlf") -> dict:
+def verify(scenario, formula, poses, trace, objective_value, feet=None, semantics="ltlf",
+           translate_time_limit: float | None = 60.0) -> dict:
     """All checks of a reported plan: {'plan_ok', 'trace_ok', 'errors', 'objective_check'}."""
     errors = check_geometry(scenario, poses, trace, feet)
     recomputed = objective(scenario, poses)
@@ -172,7 +188,8 @@ def verify(scenario, formula, poses, trace, objective_value, feet=None, semantic
         errors.append(f"objective {objective_value:.6f} differs from the recomputed {recomputed:.6f}")
     trace_ok = False
     if trace is not None:
-        trace_ok, terr = check_trace(formula, trace, scenario.region_names, feet, semantics)
+        trace_ok, terr = check_trace(formula, trace, scenario.region_names, feet, semantics,
+                                     translate_time_limit)
         errors += terr
     return {"plan_ok": not errors, "trace_ok": trace_ok, "errors": errors,
             "objective_check": recomputed}

@@ -38,6 +38,11 @@ def accepts_settings(spec: str, dialect: str) -> bool:
     return backend_class(spec).settings_dialect == dialect
 
 
+def check_settings(spec: str, settings: dict) -> None:
+    """Refuse settings the backend of ``spec`` does not know (InputError, ``param="settings"``)."""
+    backend_class(spec).check_settings(settings)
+
+
 def solve(model, solver: str = DEFAULT_SOLVER, time_limit: float | None = None, relax: bool = False,
           settings: dict | None = None, initial=None) -> SolveResult:
     """Solve a model description with the backend of ``solver``."""
@@ -47,4 +52,4 @@ def solve(model, solver: str = DEFAULT_SOLVER, time_limit: float | None = None, 
 
 
 __all__ = ["SOLVERS", "Backend", "SolveResult", "Status", "relative_gap", "parse_solver", "usages",
-           "accepts_settings", "solve", "DEFAULT_SOLVER"]
+           "accepts_settings", "check_settings", "solve", "DEFAULT_SOLVER"]

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 import math
 
+from ..errors import InputError
 from ..registry import Registry
 
 
@@ -97,6 +98,12 @@ class Backend:
         """The spec in its canonical form; an InputError (``param="solver"``) when ``arg``
         names nothing this backend can run."""
         return cls.name
+
+    @classmethod
+    def check_settings(cls, settings: dict) -> None:
+        """An InputError (``param="settings"``) for settings this backend cannot apply."""
+        if settings and cls.settings_dialect is None:
+            raise InputError(f"{cls.name} takes no solver settings, got {sorted(settings)}", "settings")
 
     def solve(self, model, time_limit: float | None = None, relax: bool = False,
               settings: dict | None = None, initial: list[float] | None = None) -> SolveResult:

@@ -11,6 +11,7 @@ import tempfile
 import pyscipopt
 from pyscipopt.scip import ExprCons
 
+from ..errors import InputError
 from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
 
 #: settings measured on this model: the mpec heuristic and the aggregation separator cost more
@@ -143,6 +144,28 @@ class ScipBackend(Backend):
     name = "scip"
     usage = "scip"
     settings_dialect = "scip"
+
+    @classmethod
+    def check_settings(cls, settings: dict) -> None:
+        """Every key a SCIP parameter (or ``branch_priority``), every value of its type."""
+        s = pyscipopt.Model()
+        s.hideOutput()
+        known = s.getParams()
+        for key, val in settings.items():
+            if key == "branch_priority":
+                if not (isinstance(val, dict) and all(isinstance(v, int) and not isinstance(v, bool)
+                                                      for v in val.values())):
+                    raise InputError("branch_priority must be a table of integer priorities", "settings")
+                continue
+            if key not in known:
+                raise InputError(f"{key!r} is not a SCIP parameter", "settings")
+            if isinstance(val, float) and not math.isfinite(val):
+                raise InputError(f"{key} = {val}: not a finite number", "settings")
+            try:
+                s.setParam(key, val)
+            except (Exception, SystemError) as exc:  # pyscipopt raises several types here
+                raise InputError(f"{key} = {val!r}: SCIP refuses it ({' '.join(str(exc).split())[:100]})",
+                                 "settings") from None
 
     def solve(self, model, time_limit=None, relax=False, settings=None, initial=None) -> SolveResult:
         return solve(model, time_limit=time_limit, settings=settings, relax=relax, initial=initial)

@@ -52,8 +52,8 @@ def test_evaluator_agrees_with_spot_automaton_on_random_formulas():
 
 @pytest.mark.parametrize("text, message", [
     ("(a | U b", "cannot parse"),
-    ("{a;b}", "unsupported operator"),
-    ("a & zz", "zz name no region"),
+    ("{a;b}", "SERE"),
+    ("a & zz", "zz is neither an operator nor a proposition"),
 ])
 def test_bad_formulas_refused(text, message):
     with pytest.raises(InputError, match=message):

@@ -65,10 +65,14 @@ def test_suite_expands_cases_and_writes_rows(tmp_path):
         assert r["binaries"] == inst.model.binaries and r["constraints"] == inst.model.constraints
     assert (df["encoding_binaries"] == 0).all()  # both encodings add no binaries
     assert (df.loc[df["encoding"] == "direct-tight", "translate_seconds"] == 0).all()
-    assert (df.loc[df["encoding"] == "product-relaxed", "translate_seconds"] > 0).all()
-    # (build time is wall time less the translation's; a translation cached by an earlier test
-    # still counts its first time, so only the direct encoding's build time is surely positive)
-    assert (df["build_seconds"] >= 0).all() and (df.loc[df["encoding"] == "direct-tight", "build_seconds"] > 0).all()
+    # a translation spends time once; a cache hit (the same formula earlier in this process)
+    # reports none, and says so
+    prod = df[df["encoding"] == "product-relaxed"]
+    assert prod["translation_cached"].notna().all()
+    assert (prod.loc[~prod["translation_cached"].astype(bool), "translate_seconds"] > 0).all()
+    assert (prod.loc[prod["translation_cached"].astype(bool), "translate_seconds"] == 0).all()
+    # build time is wall time less the translation's own wall time: never negative, never clamped
+    assert (df["build_seconds"] > 0).all()
     assert (df["solve_seconds"] >= 0).all() and df["solve_seconds"].sum() > 0
     assert set(df["status"]) == {"optimal"} and df["trace_ok"].all() and df["plan_ok"].all()
     assert list(df["case"]) == ["quad-N5"] * 2 + ["quad-N6"] * 2 + ["until"] * 2

@@ -22,8 +22,8 @@ ALLOWED = {
     "bench": {"core", "encodings", "automata", "solvers", "api", "bench"},
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
-CORE = {"errors", "registry", "timelimit", "formula", "scenario"}
-API = {"api", "verify"}
+CORE = {"errors", "registry", "timelimit", "formula", "scenario", "inputs"}
+API = {"api", "verify", "polish"}
 TOP = {"cli", "dataframes"}
 
 

@@ -1,0 +1,68 @@
+"""Input files and output paths, checked before anything is read in full or written.
+
+An input (scenario, suite, formula file, table) must be a regular file of at most
+MAX_INPUT_BYTES, in UTF-8; a FIFO, a device (/dev/zero), a directory, a path through a file,
+a symlink loop or an over-long name is refused with one line naming the path. An output path
+must name a file (not a directory) in an existing, writable folder.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+import stat
+
+from .errors import InputError
+
+#: the largest input file read (bytes)
+MAX_INPUT_BYTES = 64 * 1024 * 1024
+
+
+def _why(exc: OSError) -> str:
+    return exc.strerror or exc.__class__.__name__
+
+
+def read_text_input(path, what: str, max_bytes: int = MAX_INPUT_BYTES) -> str:
+    """The text of an input file, or an InputError naming ``path`` and the problem."""
+    where = str(path)
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise InputError(f"{where}: no such {what}") from None
+    except OSError as exc:  # a path through a file, a symlink loop, a name too long, ...
+        raise InputError(f"{where}: cannot read {what}: {_why(exc)}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{where}: is a directory, not a {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{where}: not a regular file (a FIFO, socket or device), not a {what}")
+    if st.st_size > max_bytes:
+        raise InputError(f"{where}: {st.st_size} bytes, more than the {max_bytes} a {what} may have")
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"{where}: cannot read {what}: {_why(exc)}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{where}: the {what} is not UTF-8 text (byte {exc.start})") from None
+
+
+def check_output(path, param: str, suffixes: tuple[str, ...] | None = None) -> Path:
+    """``path`` as a file to write: not a directory, its folder existing and writable, its
+    suffix one of ``suffixes`` (when given). InputError with ``param`` otherwise."""
+    p = Path(path)
+    if not str(path) or p.is_dir() or str(path).endswith(os.sep):
+        raise InputError(f"{path}: is a directory; give a file name", param)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise InputError(f"{path}: the file name must end in {' or '.join(suffixes)}", param)
+    parent = p.parent if str(p.parent) else Path(".")
+    try:
+        if not parent.is_dir():
+            raise InputError(f"{path}: the folder {parent} does not exist", param)
+    except OSError as exc:
+        raise InputError(f"{path}: {_why(exc)}", param) from None
+    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise InputError(f"{path}: cannot write there (permission denied)", param)
+    if len(p.name.encode()) > 255:
+        raise InputError(f"{path}: the file name is too long", param)
+    return p

@@ -1,0 +1,203 @@
+"""Polishing a plan: with its discrete choices fixed, the convex QCQP that remains, solved to
+high accuracy by an interior-point conic solver, and the result verified at a strict tolerance.
+
+Why: a MIP solver's plan satisfies its rows within the solver's feasibility tolerance (SCIP's
+``numerics/feastol``, 1e-8 here). The plans lean on the reachability circles, and with the
+goal weight of 300 the circles' multipliers are large, so a 1e-8 slack moves the objective by
+about 1e-5: two encodings that found the same plan report objectives that differ in the sixth
+digit. The polished objective removes that noise: it is the cost of a plan that satisfies
+every row to the interior-point solver's accuracy (about 1e-9), recomputed from the footsteps.
+
+What is fixed: every binary of the *footstep model* (regions H, sin/cos segments S and C, the
+feet under contact ordering), read from the solver's solution. The encoding's own variables
+are left out: they constrain only H (and the feet), and the plan's trace is checked against
+the formula separately. So two encodings that chose the same discrete plan polish the very
+same QCQP, and get the same polished objective.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+import warnings
+
+import numpy as np
+import scipy.sparse as sp
+
+from .encodings.footstep import build as build_footstep
+from .verify import check_geometry, objective
+
+#: the conic solver that polishes (Clarabel, an interior-point solver; cvxpy depends on it
+#: too) and its settings
+POLISH_SOLVER = "CLARABEL"
+POLISH_SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
+                   "tol_ktratio": 1e-8, "max_iter": 500}
+#: the polished objective recomputed from the footsteps against the conic solver's value
+POLISH_OBJ_RTOL = 1e-7
+#: the conic solver's statuses whose point is taken (and then verified): Clarabel calls a
+#: point "inaccurate" when it misses the tolerances above by a little; the strict
+#: verification below, not the status, decides whether the plan is good
+POLISH_STATUSES = ("optimal", "optimal_inaccurate")
+#: geometric tolerance of the polished plan's verification (the solver's plan gets verify.TOL)
+POLISH_TOL = 1e-7
+
+
+def discrete_plan(fm, values) -> dict[int, float]:
+    """The footstep model's binaries at the solution, rounded: {variable index: 0 or 1}."""
+    m = fm.model
+    return {i: float(round(values[i])) for i, t in enumerate(m.vtype) if t == "B"}
+
+
+def plan_digest(plan: dict[int, float]) -> str:
+    """A short fingerprint of a discrete plan (same digest: same discrete choices)."""
+    bits = "".join("1" if plan[i] > 0.5 else "0" for i in sorted(plan))
+    return hashlib.sha1(bits.encode()).hexdigest()[:16]
+
+
+def polish(scenario, formulation: str, model, values, trace, feet) -> dict:
+    """Polish the solution ``values`` of ``model`` (the footstep model of ``scenario`` in
+    ``formulation`` with an encoding's variables after it). Returns the row's polish columns:
+    objective_polished, polish_ok, polish_seconds, polish_message, discrete_plan,
+    footsteps_polished."""
+    t0 = time.perf_counter()
+    fm = _footstep_model(scenario, formulation)
+    n = fm.model.n_vars
+    out = {"objective_polished": None, "polish_ok": False, "polish_message": "",
+           "discrete_plan": None, "footsteps_polished": None}
+    if model.names[:n] != fm.model.names:
+        out["polish_message"] = "the model does not start with the footstep model"
+        return _timed(out, t0)
+    plan = discrete_plan(fm, values)
+    out["discrete_plan"] = plan_digest(plan)
+    key = (_scenario_key(scenario, formulation), out["discrete_plan"])
+    if key in _CACHE:  # the same discrete plan polished before (another encoding's): the same QCQP
+        return _timed({**_CACHE[key], "polish_cached": True}, t0)
+    x, status, value, sigma = _solve_fixed(fm.model.fixed(plan))
+    out.update(polish_status=status, polish_sensitivity=sigma)
+    if x is None:
+        out["polish_message"] = f"{POLISH_SOLVER} status {status} on the plan's QCQP"
+        return _timed(out, t0)
+    poses = [(fm.x[k].value(x), fm.y[k].value(x), fm.theta[k].value(x)) for k in range(fm.N)]
+    errors = check_geometry(scenario, poses, trace, feet, tol=POLISH_TOL)
+    cost = objective(scenario, poses)
+    if abs(cost - value) > POLISH_OBJ_RTOL * max(1.0, abs(cost)):
+        errors.append(f"recomputed cost {cost:.10g} differs from {POLISH_SOLVER}'s {value:.10g}")
+    out.update(objective_polished=cost, polish_ok=not errors, polish_message="; ".join(errors),
+               footsteps_polished=[list(p) for p in poses], polish_cached=False)
+    if len(_CACHE) > 256:
+        _CACHE.clear()
+    _CACHE[key] = dict(out)
+    return _timed(out, t0)
+
+
+_CACHE: dict = {}
+_MODELS: dict = {}
+
+
+def _scenario_key(scenario, formulation: str) -> str:
+    """Everything the footstep model depends on (not the formula)."""
+    data = scenario.to_dict()
+    data.pop("formula", None)
+    return json.dumps([data, formulation], sort_keys=True)
+
+
+def _footstep_model(scenario, formulation: str):
+    key = _scenario_key(scenario, formulation)
+    if key not in _MODELS:
+        if len(_MODELS) > 16:
+            _MODELS.clear()
+        _MODELS[key] = build_footstep(scenario, formulation)
+    return _MODELS[key]
+
+
+def _timed(out: dict, t0: float) -> dict:
+    out["polish_seconds"] = time.perf_counter() - t0
+    return out
+
+
+def _solve_fixed(model):
+    """(values, status, objective, sensitivity) of the fixed model by Clarabel; values None
+    when it found no optimum. The sensitivity is the sum of the magnitudes of the rows'
+    multipliers (bounds excluded: solvers keep them exactly): to first order, a plan that
+    satisfies every row within eps can be cheaper than the optimum by at most
+    sensitivity * eps."""
+    import clarabel
+    A, b, cones, kinds, q, c0 = _conic(model)
+    st = clarabel.DefaultSettings()
+    st.verbose = False
+    for key, val in POLISH_SETTINGS.items():
+        setattr(st, key, val)
+    n = model.n_vars
+    sol = clarabel.DefaultSolver(sp.csc_matrix((n, n)), q, A, b, cones, st).solve()
+    status = {clarabel.SolverStatus.Solved: "optimal",
+              clarabel.SolverStatus.AlmostSolved: "optimal_inaccurate"}.get(sol.status, str(sol.status))
+    if status not in POLISH_STATUSES:
+        return None, status, None, None
+    x, z = np.array(sol.x), np.array(sol.z)
+    sigma = float(sum(abs(z[i]) for i, k in enumerate(kinds) if k == "row")
+                  + sum(abs(z[i] + z[i + 1]) for i, k in enumerate(kinds) if k == "quad"))
+    return [float(v) for v in x], status, float(q @ x + c0), sigma
+
+
+def _conic(model):
+    """The model as Clarabel's A x + s = b, s in cones: equalities (rows and fixed variables),
+    then inequalities (rows, then bounds), then one second-order cone per quadratic row
+    (sum_i w_i e_i^2 <= t as ||(2 sqrt(w_i) e_i, t - 1)|| <= t + 1). ``kinds`` marks the
+    entries whose multipliers count in the sensitivity ("row", "quad" at a cone's head)."""
+    n = model.n_vars
+    eq, ineq = [], []  # (coef dict, rhs, kind)
+    for r in model.rows:
+        lo, hi = r.lo - r.expr.const, r.hi - r.expr.const
+        if lo == hi:
+            eq.append((r.expr.coef, hi, "row"))
+            continue
+        if math.isfinite(hi):
+            ineq.append((r.expr.coef, hi, "row"))
+        if math.isfinite(lo):
+            ineq.append(({v: -a for v, a in r.expr.coef.items()}, -lo, "row"))
+    for i, (lo, hi) in enumerate(zip(model.lb, model.ub)):
+        if lo == hi:
+            eq.append(({i: 1.0}, hi, "bound"))
+            continue
+        if math.isfinite(hi):
+            ineq.append(({i: 1.0}, hi, "bound"))
+        if math.isfinite(lo):
+            ineq.append(({i: -1.0}, -lo, "bound"))
+    entries, b, kinds = [], [], []
+    for coef, rhs, kind in eq + ineq:
+        entries.append(coef)
+        b.append(rhs)
+        kinds.append(kind)
+    cones = [clarabel_cone("zero", len(eq)), clarabel_cone("nonneg", len(ineq))]
+    for qr in model.quad_rows:
+        t = qr.rhs
+        neg_t = {v: -a for v, a in t.coef.items()}
+        entries += [neg_t, neg_t]
+        b += [t.const + 1.0, t.const - 1.0]
+        kinds += ["quad", "quad-tail"]
+        for w, e in qr.terms:
+            k = 2.0 * math.sqrt(w)
+            entries.append({v: -k * a for v, a in e.coef.items()})
+            b.append(k * e.const)
+            kinds.append("tail")
+        cones.append(clarabel_cone("soc", 2 + len(qr.terms)))
+    rows, cols, vals = [], [], []
+    for i, coef in enumerate(entries):
+        for v, a in coef.items():
+            rows.append(i)
+            cols.append(v)
+            vals.append(a)
+    A = sp.csc_matrix((vals, (rows, cols)), shape=(len(entries), n))
+    q = np.zeros(n)
+    for v, a in model.objective.coef.items():
+        q[v] += a
+    return A, np.array(b, dtype=float), [c for c in cones if c is not None], kinds, q, model.objective.const
+
+
+def clarabel_cone(kind: str, dim: int):
+    import clarabel
+    if dim == 0:
+        return None
+    return {"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT,
+            "soc": clarabel.SecondOrderConeT}[kind](dim)
