@@ -1,7 +1,9 @@
 """Figures drawn from a saved results table only (never by solving): column-width PNG and PDF."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
+import tempfile
 
 import matplotlib
 
@@ -13,7 +15,7 @@ from ..api import ENCODINGS  # noqa: E402
 from ..scenario import from_dict  # noqa: E402
 from ..solvers import Status  # noqa: E402
 from .plot import draw_plan  # noqa: E402
-from .table import read  # noqa: E402
+from .table import read, read_checked  # noqa: E402
 
 WIDTH = 3.5  # inches: one IEEE column
 #: markers of the encodings, in registry order
@@ -198,14 +200,20 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
     """Every figure of a saved table into ``out``, and summary.md; returns the files written."""
     from .summary import markdown
 
-    raw = read(table)
+    raw = read_checked(table)
     df = with_configs(raw)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for fig in FIGURES:
-        paths += fig(df, out)
-    md = out / "summary.md"
-    md.write_text(f"Summary of `{table}` (medians over repeats)\n\n"
-                  + markdown(raw, reference or default_reference(raw)))
-    return paths + [md]
+    # drawn into a folder beside the output and moved in at the end: a failure writes nothing
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out.parent, prefix=".figures-") as tmp:
+        stage = Path(tmp)
+        for fig in FIGURES:
+            fig(df, stage)
+        (stage / "summary.md").write_text(f"Summary of `{table}` (medians over repeats)\n\n"
+                                          + markdown(raw, reference or default_reference(raw)))
+        out.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for f in sorted(stage.iterdir()):
+            os.replace(f, out / f.name)
+            paths.append(out / f.name)
+    return [p for p in paths if p.name != "summary.md"] + [out / "summary.md"]

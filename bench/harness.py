@@ -46,8 +46,11 @@ class Suite:
 
 
 def _within(where: str, exc: InputError) -> InputError:
-    """A library error about a suite's value (one with a ``param``), named by the file."""
-    return InputError(f"{where}: {exc}") if exc.param else exc
+    """An error about a suite's value, named by the file (and with no flag: the suite, not the
+    command line, gave the value)."""
+    text = str(exc)
+    file = where.split(": ")[0]
+    return InputError(text if text.startswith(file) else f"{where}: {text}")
 
 
 def load_suite(spec: str, repeat: int | None = None, time_limit: float | None = None) -> Suite:
@@ -204,15 +207,17 @@ def execute(run: Run) -> dict:
     sc = from_dict(run.scenario_data, run.case)
     start = now()
     settings = run.settings or None
-    if not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
-        settings = None  # SCIP parameters mean nothing to this backend
+    applied = True
+    if settings and not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
+        settings, applied = None, False  # SCIP parameters mean nothing to this backend: recorded
     row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
                     settings=settings, floor=run.floor, semantics=run.semantics,
                     relaxation=run.relaxation)
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat}
     meta.update(machine())
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
-                solver_name=run.solver, settings=str(run.settings or {}), scenario_data=run.scenario_data)
+                solver_name=run.solver, settings=str(run.settings or {}), settings_applied=applied,
+                scenario_data=run.scenario_data)
     return {**meta, **row}
 
 

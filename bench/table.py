@@ -129,6 +129,22 @@ def key_rows(path: str | Path) -> dict[tuple, int]:
     return {Run.key_of(rec): i for i, rec in enumerate(df.to_dict("records"))}
 
 
+def check_appendable(path: str | Path, param: str = "out") -> None:
+    """An existing table that rows may be appended to: a CSV whose header has every key
+    column. Refuses anything else (a foreign file, garbage, an older table) without touching it."""
+    from ..errors import InputError
+    from ..inputs import read_text_input
+    p = Path(path)
+    if not p.exists() or (p.is_file() and p.stat().st_size == 0):
+        return
+    text = read_text_input(p, "results table")
+    header = next(csv.reader(io.StringIO(text.split("\n", 1)[0])), [])
+    missing = [c for c in KEY_COLUMNS if c not in header]
+    if missing:
+        raise InputError(f"{path}: not a results table of this version (no column {', '.join(missing)}); "
+                         f"give another file", param)
+
+
 def repair(path: str | Path) -> int:
     """Drop a half-written last line (a run killed while writing its row): the file is cut
     after its last complete line. Returns the number of bytes dropped."""
@@ -142,6 +158,43 @@ def repair(path: str | Path) -> int:
     with open(p, "r+b") as fh:
         fh.truncate(len(keep))
     return len(data) - len(keep)
+
+
+#: the columns a table needs for the figures and summaries, and those of them that are numbers
+NEEDED_COLUMNS = ("case", "encoding", "status", "solve_seconds")
+NUMERIC_COLUMNS = ("solve_seconds", "build_seconds", "translate_seconds", "horizon", "binaries",
+                   "relaxation_gap", "root_gap", "objective", "gap", "floor_seconds", "repeat")
+
+
+def read_checked(path: str | Path) -> pd.DataFrame:
+    """A results table for the figures, every problem an InputError naming the file: not a
+    regular UTF-8 file, not CSV, no rows, a needed column missing, an unknown status, a text
+    where a number belongs, a plan that does not parse."""
+    from ..errors import InputError
+    from ..inputs import read_text_input
+    from ..solvers import Status
+    text = read_text_input(path, "results table")
+    where = str(path)
+    try:
+        raw = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise InputError(f"{where}: not a CSV results table ({' '.join(str(exc).split())[:120]})") from None
+    missing = [c for c in NEEDED_COLUMNS if c not in raw.columns]
+    if missing:
+        raise InputError(f"{where}: not a results table of this tool (no column {', '.join(missing)})")
+    if raw.empty:
+        raise InputError(f"{where}: the table has no rows")
+    bad = sorted(set(raw["status"]) - {s.value for s in Status})
+    if bad:
+        raise InputError(f"{where}: unknown status {bad[0]!r} (a truncated or foreign table?)")
+    for col in (c for c in NUMERIC_COLUMNS if c in raw.columns):
+        vals = raw[col][raw[col] != ""]
+        if pd.to_numeric(vals, errors="coerce").isna().any():
+            raise InputError(f"{where}: column {col} holds text where numbers belong")
+    try:
+        return read(io.StringIO(text))
+    except (ValueError, TypeError) as exc:  # a JSON column (plan, trace) that does not parse
+        raise InputError(f"{where}: a plan or trace column does not parse ({exc.__class__.__name__})") from None
 
 
 def write_parquet(path: str | Path) -> Path | None:

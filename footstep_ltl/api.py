@@ -11,8 +11,9 @@ from . import formula as fl
 from . import solvers
 from .encodings import ENCODINGS
 from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, parse_formulation
+from .encodings.model import Expr, sum_exprs
 from .errors import InputError, TranslationTimeout
-from .scenario import Scenario, load
+from .scenario import MAX_HORIZON, Scenario, load
 from .solvers import DEFAULT_SOLVER, Status
 from .polish import polish
 from .verify import extract_plan, verify
@@ -126,7 +127,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
                solve_seconds=res.solve_seconds, nodes=res.nodes, root_bound=res.root_bound,
                solver_version=res.solver_version, message=res.message,
                trace=None, trace_ok=False, footsteps=None, plan_ok=None,
-               solver_vars=res.extra.get("solver_vars"),
+               solver_vars=res.extra.get("solver_vars"), solver_iterations=res.extra.get("solver_iterations"),
                solver_constraints=res.extra.get("solver_constraints"))
     if res.values is not None:
         poses, trace, feet = extract_plan(inst.fm, res.values)
@@ -276,26 +277,53 @@ def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,
           encoding: str = "direct-tight", formulation: str = DEFAULT_FORMULATION, solver: str = DEFAULT_SOLVER,
           time_limit: float | None = None) -> dict:
     """The paper's accessibility query: can footstep ``within`` (1-based) or an earlier one be
-    in ``region``?  Encodes F[0:K-1] region on a horizon of K footsteps (at least 3) and solves:
-    feasible means reachable (with a witness plan), a proven infeasibility means unreachable.
-    With ``minimal`` it tries K = 1, 2, ... up to ``within`` and reports the smallest reachable.
-    Returns {'region', 'within', 'reachable': True | False | None, 'rows': [...]}."""
+    in ``region``?  A feasibility problem: F[0:K-1] region on a horizon of K footsteps (at
+    least 3) with a zero objective, so the solver stops at its first plan. Reachable as soon
+    as one plan is found and verified (even when a limit stopped the solver), unreachable only
+    when the solver proves infeasibility. With ``minimal``, one model on the horizon
+    ``within`` minimises the first footstep in the region: the answer is the smallest K such
+    that a plan of ``within`` footsteps has footstep K in the region.
+    Returns {'region', 'within', 'reachable': True | False | None, 'minimal_proven', 'rows'}."""
     if region not in scenario.region_names:
         raise InputError(f"{region!r} is not a region of {scenario.name} "
                          f"(regions: {', '.join(scenario.region_names)})", "region")
-    if within < 1:
-        raise InputError(f"must be at least 1, got {within}", "within")
-    rows = []
-    for K in (range(1, within + 1) if minimal else [within]):
-        sc = scenario.with_(formula=f"F[0:{K - 1}] {region}", horizon=max(3, K))
-        row = solve(sc, encoding, formulation, solver, time_limit, relaxation=False)
-        row["within"] = K
-        rows.append(row)
-        if row["status"] == Status.OPTIMAL and minimal:
-            break
-    last = rows[-1]
-    verdict = {Status.OPTIMAL: True, Status.INFEASIBLE: False}.get(last["status"])
-    return {"region": region, "within": last["within"], "reachable": verdict, "rows": rows}
+    if not 1 <= within <= MAX_HORIZON:
+        raise InputError(f"must be from 1 to {MAX_HORIZON}, got {within}", "within")
+    check_encoding(encoding)
+    sc = scenario.with_(formula=f"F[0:{within - 1}] {region}", horizon=max(3, within))
+    inst = build(sc, encoding, formulation, time_limit or DEFAULT_TRANSLATE_LIMIT)
+    m = inst.model
+    m.objective = Expr()
+    if minimal:  # u_k <= sum_{j<=k} H[region, j]; minimise the footsteps before the first arrival
+        H = inst.fm.H[region]
+        for k in range(sc.horizon):
+            u = m.add_var(f"arrived[{k}]", "C", 0.0, 1.0, "reach")
+            m.le(u, sum_exprs(H[: k + 1]), f"arrived[{k}]")
+            m.objective = m.objective + (1 - u)
+    res = solvers.solve(m, solver, time_limit=time_limit)
+    row = {"scenario": sc.name, "formula": sc.formula, "horizon": sc.horizon, "encoding": encoding,
+           "formulation": formulation, "solver": solver, "status": res.status, "objective": res.objective,
+           "solve_seconds": res.solve_seconds, "nodes": res.nodes, "message": res.message,
+           "build_seconds": inst.build_seconds, "trace": None, "trace_ok": False, "footsteps": None}
+    if res.values is not None:
+        poses, trace, feet = extract_plan(inst.fm, res.values)
+        chk = verify(sc, inst.formula, poses, trace, None, feet, translate_time_limit=DEFAULT_TRANSLATE_LIMIT)
+        row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
+                   footsteps=[list(p) for p in poses])
+        if not chk["plan_ok"]:
+            row.update(status=Status.ERROR, message="plan failed verification: " + "; ".join(chk["errors"]))
+    verified = bool(row.get("plan_ok"))
+    verdict = True if verified else (False if row["status"] == Status.INFEASIBLE else None)
+    K = within
+    if verified:
+        K = next(k for k, r in enumerate(row["trace"]) if r == region) + 1
+        if minimal and K < sc.horizon:  # the witness up to its first arrival
+            row.update(trace=row["trace"][:max(K, 3)], footsteps=row["footsteps"][:max(K, 3)],
+                       feet=row["feet"][:max(K, 3)])
+    row["within"] = K if minimal else within
+    return {"region": region, "within": row["within"], "reachable": verdict,
+            "minimal_proven": bool(minimal and verified and row["status"] == Status.OPTIMAL),
+            "first": K if verified else None, "rows": [row]}
 
 
 __all__ = ["reach", "ENCODINGS", "Instance", "build", "solve", "compare", "agree", "load", "size_row",

@@ -117,7 +117,12 @@ def _exit_for(rows) -> int:
     return EXIT_PROVEN
 
 
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+
+
 def cmd_solve(args) -> int:
+    if args.plot:
+        check_output(args.plot, "plot", PLOT_SUFFIXES)
     sc = _load(args)
     api.check_encoding(args.encoding)
     api.check_semantics(args.semantics)
@@ -261,6 +266,7 @@ def _print_disagreements(res) -> None:
 
 def cmd_cross(args) -> int:
     from .bench.cross import cross
+    from .bench.table import check_appendable
     sc = _load(args)
     encs = _encoding_list(args.encodings)
     solver = parse_solver(args.solver)
@@ -269,6 +275,8 @@ def cmd_cross(args) -> int:
     formulas, source = _cross_formulas(args, sc)
     out = args.out or f"results/cross-{sc.name}.csv"
     check_output(out, "out", (".csv",))
+    if args.resume:
+        check_appendable(out)
     res = cross(sc, formulas=formulas, seed=args.seed, encodings=encs, formulation=args.formulation,
                 solver=solver, time_limit=args.time_limit, out=out, quiet=args.quiet,
                 semantics=args.semantics, jobs=args.jobs, resume=args.resume)
@@ -286,8 +294,11 @@ def _bench_cross(suite, args) -> int:
     """A cross-check suite: every [[cross]] entry into one table."""
     from pathlib import Path
     from .bench import cross as cr
+    from .bench.table import check_appendable
     out = args.out or f"results/{suite.name}.csv"
     check_output(out, "out", (".csv",))
+    if args.resume:
+        check_appendable(out)
     plans = []
     for c in suite.cross:  # every entry's formulas made and checked before the table is touched
         sc = c["scenario_obj"]
@@ -323,12 +334,13 @@ def _bench_cross(suite, args) -> int:
 
 def cmd_bench(args) -> int:
     from .bench import harness
-    from .bench.table import read, write_parquet
+    from .bench.table import check_appendable, read, write_parquet
     suite = harness.load_suite(args.suite, args.repeat, args.time_limit)
     if suite.kind == "cross":
         return _bench_cross(suite, args)
     out = args.out or f"results/{suite.name}.csv"
     check_output(out, "out", (".csv",))
+    check_appendable(out)
     if args.cluster is not None:
         harness.check_cluster(args.cluster)
     rows = harness.run_runs(suite.runs, out, jobs=args.jobs, cluster=args.cluster,
@@ -350,6 +362,8 @@ def cmd_bench(args) -> int:
 
 
 def cmd_reach(args) -> int:
+    if args.plot:
+        check_output(args.plot, "plot", PLOT_SUFFIXES)
     sc = _load(args)
     api.check_encoding(args.encoding)
     res = api.reach(sc, args.region, args.within, args.min, args.encoding, args.formulation,
@@ -360,10 +374,12 @@ def cmd_reach(args) -> int:
     else:
         K = res["within"]
         if res["reachable"] is True:
-            first = next(k for k, r in enumerate(last["trace"]) if r == args.region) + 1
-            print(f"{args.region} is reachable within {K} footsteps"
-                  + (" (the smallest such K)" if args.min else "")
-                  + f": footstep {first} in {args.region}; witness plan (verified: {last['trace_ok']}):")
+            smallest = ""
+            if args.min:
+                smallest = (" (the smallest such K)" if res["minimal_proven"] else
+                            " (a limit stopped the search: smaller K not excluded)")
+            print(f"{args.region} is reachable within {K} footsteps{smallest}: footstep {res['first']} "
+                  f"in {args.region}; witness plan (verified: {last['trace_ok']}):")
             print("trace " + " ".join(last["trace"]))
         elif res["reachable"] is False:
             print(f"{args.region} is not reachable within {K} footsteps (the solver proved infeasibility)")
@@ -375,21 +391,26 @@ def cmd_reach(args) -> int:
                   last["trace"], args.plot, feet=last.get("feet"))
     if res["reachable"] is None:
         return EXIT_ERROR if api.status_of(last) == Status.ERROR else EXIT_UNPROVEN
+    if args.min and res["reachable"] and not res["minimal_proven"]:
+        return EXIT_UNPROVEN
     return EXIT_PROVEN
 
 
 def cmd_figures(args) -> int:
     from pathlib import Path
     from .bench.figures import draw_all
-    if not Path(args.table).exists():
-        raise InputError(f"{args.table}: no such table")
     ref = None
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        raise InputError(f"--out: {args.out} is a file, not a folder")
     if args.reference:
         key, _, val = args.reference.partition("=")
         if key not in ("encoding", "formulation", "solver") or not val:
             raise InputError(f"--reference: expected encoding=NAME, formulation=NAME or solver=NAME, got {args.reference!r}")
         ref = {key: val}
-    paths = draw_all(args.table, args.out, ref)
+    try:
+        paths = draw_all(args.table, args.out, ref)
+    except PermissionError as exc:
+        raise InputError(f"--out: {args.out}: {exc.strerror}") from None
     for p in paths:
         print(p)
     return EXIT_PROVEN

@@ -8,7 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError
-from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
+from .base import SOLVERS, Backend, SolveResult, Status
 
 
 def _matrix(exprs, n):
@@ -60,32 +60,76 @@ def to_cvxpy(model, relax: bool = False):
     return prob, x
 
 
-#: size limits of the free licences: (variables, rows). CPLEX Community Edition: 1000
-#: variables and 1000 constraints. Gurobi's pip licence: 2000 variables and 2000 linear rows,
-#: but 200 variables once the model has a quadratic (here conic) part (Gurobi's error 10010 at
-#: optimize); it also refused a 150-variable instance with about 250 rows here, so rows count too
-FREE_LIMITS = {"CPLEX": (1000, 1000), "GUROBI": (200, 200)}
+#: the error codes of the free licences' size refusals: CPLEX Community Edition's error 1016
+#: (CPXERR_RESTRICTED_VERSION: over 1000 variables or 1000 rows) and Gurobi's error 10010
+#: (GRB_ERROR_SIZE_LIMIT_EXCEEDED: the pip licence's limits, 200 variables once the model is
+#: quadratic). cvxpy reports every solver failure as one SolverError without the code, so a
+#: failed solve is classified by a probe: the same solver on an empty model of the same size,
+#: whose error code (not its message) says whether the licence refused the size.
+LICENCE_CODES = {"CPLEX": 1016, "GUROBI": 10010}
+
+#: how each cvxpy solver takes a time limit (seconds); a time limit for any other is refused
+TIME_LIMIT_OPTIONS = {"SCIP": ("scip_params", "limits/time"), "CPLEX": ("cplex_params", "timelimit"),
+                      "GUROBI": (None, "TimeLimit"), "CLARABEL": (None, "time_limit"),
+                      "HIGHS": (None, "time_limit")}
+#: the relative MIP gap each solver is asked for (cvxpy exposes no dual bound: a reported
+#: optimum is within this gap of the best bound, so the row's gap is this tolerance)
+MIP_GAP = 1e-6
 
 
-def _over_free_licence(prob, name: str) -> str:
-    """A reason when the compiled problem exceeds the solver's free licence, else ''."""
-    if name not in FREE_LIMITS:
+def _licence_probe(name: str, nvars: int, nrows: int) -> str:
+    """A reason when the solver's licence refuses a model of this size, by its error code."""
+    if name == "CPLEX":
+        import cplex
+        from cplex.exceptions import CplexError
+        c = cplex.Cplex()
+        for stream in (c.set_results_stream, c.set_log_stream, c.set_warning_stream, c.set_error_stream):
+            stream(None)
+        c.variables.add(lb=[0.0] * nvars, ub=[1.0] * nvars)
+        c.linear_constraints.add(lin_expr=[cplex.SparsePair([0], [1.0])] * nrows, senses="L" * nrows,
+                                 rhs=[1.0] * nrows)
+        try:
+            c.solve()
+        except CplexError as exc:
+            if len(exc.args) > 2 and exc.args[2] == LICENCE_CODES["CPLEX"]:
+                return f"CPLEX error 1016 (restricted version) for {nvars} variables and {nrows} rows"
         return ""
-    import cvxpy as cp
-    try:
-        data, _, _ = prob.get_problem_data(getattr(cp, name))
-    except Exception:
+    if name == "GUROBI":
+        import gurobipy as gp
+        with gp.Env(params={"OutputFlag": 0}) as env, gp.Model(env=env) as m:
+            xs = m.addVars(nvars, ub=1.0)
+            for _ in range(nrows):
+                m.addConstr(xs[0] <= 1.0)
+            m.addQConstr(xs[0] * xs[0] <= 1.0)
+            try:
+                m.optimize()
+            except gp.GurobiError as exc:
+                if exc.errno == LICENCE_CODES["GUROBI"]:
+                    return f"Gurobi error 10010 (size limit) for {nvars} variables and {nrows} rows"
         return ""
-    nvars, nrows = data["c"].shape[0], data["A"].shape[0]
-    vmax, rmax = FREE_LIMITS[name]
-    if nvars > vmax or (rmax is not None and nrows > rmax):
-        return (f"{nvars} variables and {nrows} rows after cvxpy's reformulation exceed the free "
-                f"{name} licence ({vmax} variables, {rmax} rows)")
     return ""
 
 
+def _options(name: str, time_limit: float | None) -> dict:
+    """The solver's keyword arguments: its tolerances, one thread, the time limit."""
+    kwargs = {}
+    if name == "CPLEX":
+        kwargs["cplex_params"] = dict(CPLEX_PARAMS)
+    if name == "GUROBI":
+        kwargs.update(MIPGap=MIP_GAP, FeasibilityTol=1e-8, IntFeasTol=1e-9, Threads=1)
+    if name == "SCIP":
+        kwargs["scip_params"] = {"limits/gap": MIP_GAP, "numerics/feastol": 1e-8}
+    if time_limit is not None:
+        if name not in TIME_LIMIT_OPTIONS:
+            raise InputError(f"cvxpy:{name} takes no time limit here (solvers with one: "
+                             f"{', '.join(TIME_LIMIT_OPTIONS)})", "time_limit")
+        group, key = TIME_LIMIT_OPTIONS[name]
+        (kwargs.setdefault(group, {}) if group else kwargs)[key] = float(time_limit)
+    return kwargs
+
+
 #: tolerances close to SCIP's settings here, so anchors and SCIP can be compared
-CPLEX_PARAMS = {"mip.tolerances.mipgap": 1e-6, "simplex.tolerances.feasibility": 1e-8,
+CPLEX_PARAMS = {"mip.tolerances.mipgap": MIP_GAP, "simplex.tolerances.feasibility": 1e-8,
                 "barrier.qcpconvergetol": 1e-9,
                 # the direct encoding's small m / big M is 1e-6: integrality must be finer
                 "mip.tolerances.integrality": 1e-9,
@@ -98,40 +142,25 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
 
     name = solver.upper()
     t0 = time.perf_counter()
+    kwargs = _options(name, time_limit)
     prob, x = to_cvxpy(model, relax=relax)
-    kwargs = {}
-    if name == "CPLEX":
-        kwargs["cplex_params"] = dict(CPLEX_PARAMS)
-        if time_limit is not None:
-            kwargs["cplex_params"]["timelimit"] = float(time_limit)
-    if name == "GUROBI":
-        kwargs.update(MIPGap=1e-6, FeasibilityTol=1e-8, IntFeasTol=1e-9, Threads=1)
-    if time_limit is not None:
-        if name == "SCIP":
-            kwargs["scip_params"] = {"limits/time": float(time_limit)}
-        elif name == "GUROBI":
-            kwargs["TimeLimit"] = float(time_limit)
-        elif name in ("CLARABEL", "ECOS", "SCS"):
-            pass
+    base = dict(solver=f"cvxpy:{name}", solver_version=f"cvxpy {cp.__version__}")
     try:
         prob.solve(solver=name, **kwargs)
-    except Exception as exc:  # solver errors surface as several exception types
-        text = " ".join(str(exc).split())
-        licence = any(w in text.lower() for w in ("size limit", "too large for size-limited",
-                                                   "community edition", "license", "licence"))
-        over = _over_free_licence(prob, name)
-        if over:
-            licence, text = True, over
-        return SolveResult(status=Status.LICENCE_LIMIT if licence else Status.ERROR, solver=f"cvxpy:{name}",
-                           solver_version=f"cvxpy {cp.__version__}",
+    except cp.error.SolverError as exc:
+        data, _, _ = prob.get_problem_data(getattr(cp, name, name))
+        over = _licence_probe(name, data["c"].shape[0], data["A"].shape[0])
+        text = over or " ".join(str(exc).split())[:300]
+        return SolveResult(status=Status.LICENCE_LIMIT if over else Status.ERROR,
                            solve_seconds=time.perf_counter() - t0,
-                           message=("over licence limit: " if licence else "") + text[:300])
+                           message=("over licence limit: " if over else "solver error: ") + text, **base)
     st = prob.status
     stats = prob.solver_stats
     secs = stats.solve_time if stats and stats.solve_time is not None else time.perf_counter() - t0
-    res = SolveResult(status=Status.ERROR, solver=f"cvxpy:{name}",
-                      solver_version=f"cvxpy {cp.__version__}", solve_seconds=float(secs),
-                      nodes=getattr(stats, "num_iters", None) if stats else None)
+    iters = getattr(stats, "num_iters", None) if stats else None
+    # cvxpy reports iterations (LP or interior-point), not branch-and-bound nodes
+    res = SolveResult(status=Status.ERROR, solve_seconds=float(secs), nodes=None,
+                      extra={"solver_iterations": iters}, **base)
     if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
         res.status = Status.OPTIMAL
     elif st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
@@ -144,15 +173,16 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
         res.values = [float(v) for v in x.value]
         res.objective = float(prob.value) if prob.value is not None else None
         if res.status == Status.OPTIMAL:
-            # cvxpy exposes no dual bound for mixed-integer problems; a proven optimum is its own
-            res.dual_bound = res.objective
-            res.gap = relative_gap(res.objective, res.dual_bound)
+            # no dual bound from cvxpy for a MIP: a proven optimum is within the MIP gap asked
+            # for; a continuous problem's optimum is its own bound
+            res.gap = 0.0 if (relax or model.binaries == 0) else MIP_GAP
     return res
 
 
 @SOLVERS.register
 class CvxpyBackend(Backend):
-    """``cvxpy:NAME``: any installed cvxpy solver; takes no settings (its own tolerances above)."""
+    """``cvxpy:NAME``: any installed cvxpy solver; takes no settings (its own tolerances above:
+    :meth:`check_settings` refuses them, and the harness records that it dropped a suite's)."""
 
     name = "cvxpy"
     usage = "cvxpy:NAME"
@@ -168,4 +198,5 @@ class CvxpyBackend(Backend):
         return f"cvxpy:{name}"
 
     def solve(self, model, time_limit=None, relax=False, settings=None, initial=None) -> SolveResult:
+        self.check_settings(settings or {})
         return solve(model, self.arg, time_limit=time_limit, relax=relax)

@@ -83,8 +83,17 @@ class Stones(Generator):
     keys = frozenset({"regions", "family", "size"})
 
     def cases(self, case):
-        for n in as_list(case.get("regions", [5])):
+        counts, size, fam = as_list(case.get("regions", [5])), case.get("size", 2), case.get("family",
+                                                                                          "eventually-sequence")
+        if not counts or not all(isinstance(n, int) and not isinstance(n, bool) for n in counts):
+            raise InputError(f"stones: regions must be an integer or a list of integers, got {counts!r}")
+        for n in counts:
+            if not 2 <= n <= 100:
+                raise InputError(f"stones: the number of regions must be between 2 and 100, got {n}")
+        if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= 100:
+            raise InputError(f"stones: size must be an integer from 1 to 100, got {size!r}")
+        if not isinstance(fam, str):
+            raise InputError(f"stones: family must be a string, got {fam!r}")
+        for n in counts:
             for N in horizons(case, 12):
-                fam = case.get("family", "eventually-sequence")
-                d = int(case.get("size", 2))
-                yield stones(int(n), int(N), family(fam, int(n), d, int(N))), f"{fam}-{d}-stones{n}-N{N}"
+                yield stones(n, int(N), family(fam, n, size, int(N))), f"{fam}-{size}-stones{n}-N{N}"
