@@ -100,9 +100,10 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
           formulation=DEFAULT_FORMULATION, solver=DEFAULT_SOLVER, time_limit=None, out=None,
           quiet=False, formulas=None, semantics="ltlf", jobs: int = 1, resume: bool = False,
           name: str | None = None, suite: str = "cross", settings: dict | None = None,
-          fresh: bool = True) -> dict:
+          fresh: bool = True, part: tuple[int, int] | None = None) -> dict:
     """Run the cross-check with ``encodings`` (default: every registered one) on ``formulas``
-    (default: ``k`` random ones from ``seed``); returns {'rows', 'disagreements', 'counts',
+    (default: ``k`` random ones from ``seed``; with ``part`` = (first, end), only those of
+    index first <= i < end, named by their index in the whole list); returns {'rows', 'disagreements', 'counts',
     'formulas'}; each formula's rows are appended to ``out`` as it finishes. With ``resume``
     the runs already in ``out`` are skipped (their rows count in the totals); without it and
     with ``fresh`` the table is started afresh, once every input has been checked."""
@@ -115,11 +116,13 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
         props = scenario.propositions if scenario.contact_ordering else scenario.region_names
         formulas = random_formulas(props, k, seed, size)
     name = name or scenario.name
+    first, end = part or (0, len(formulas))
+    index = range(first, min(end, len(formulas)))
     groups = [[Run(suite=suite, case=f"{name}#{i}", encoding=e, formulation=formulation, repeat=0,
                    solver=solver, scenario_data=sc.to_dict(), time_limit=time_limit, seed=seed,
                    semantics=semantics, settings=dict(settings or {}), relaxation=False, jobs=jobs)
                for e in encodings]
-              for i, sc in enumerate(scenario.with_(formula=t) for t in formulas)]
+              for i, sc in ((i, scenario.with_(formula=formulas[i])) for i in index)]
     if out and fresh and not resume and Path(out).exists() and str(out) != "/dev/null":
         Path(out).unlink()  # a cross-check run is one table: start it afresh
     table = CsvAppender(out) if out else None
@@ -128,7 +131,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
     state = {"rows": [], "disagreements": [],
              "counts": {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}}
     todo = []
-    for i, g in enumerate(groups):
+    for i, g in zip(index, groups):
         missing = [r for r in g if r.key() not in have]
         done = [old[r.key()] for r in g if r.key() in old]
         if missing:
@@ -148,7 +151,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
             bar.update(1)
     finally:
         bar.close()
-    return {**state, "formulas": formulas}
+    return {**state, "formulas": [formulas[i] for i in index]}
 
 
 def _execute_groups(todo, jobs: int):

@@ -129,9 +129,9 @@ def _cross_entries(data: dict, where: str) -> list[dict]:
             raise _within(at, exc) from None
         entry.setdefault("name", f"{entry['scenario_obj'].name}-{entry['semantics']}-{i}")
         out.append(entry)
-    names = [e["name"] for e in out]
+    names = [(e["name"], tuple(e.get("part", ()))) for e in out]
     if len(set(names)) != len(names):
-        raise InputError(f"{where}: the [[cross]] entries need different names")
+        raise InputError(f"{where}: the [[cross]] entries need different names (or parts)")
     return out
 
 

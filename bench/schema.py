@@ -80,6 +80,8 @@ CASE = {"name": string, "scenario": string, "formula": string, "horizon": int_in
 CROSS = {"name": string, "scenario": string, "horizon": int_in(3, MAX_HORIZON),
          "random": int_in(1, 100_000), "seed": int_in(0, 2 ** 31 - 1), "size": size_range,
          "patterns": string, "formulas": string, "semantics": string, "encodings": strings,
+         "part": lambda v: None if (isinstance(v, list) and len(v) == 2 and all(_is_int(x) for x in v)
+                                    and 0 <= v[0] < v[1]) else "a list [first, end] of formula indices",
          "time_limit": time_limit, "formulation": string, "solver": string, "settings": table}
 
 

@@ -69,15 +69,17 @@ class CsvAppender:
     def append(self, row: dict) -> None:
         new = [k for k in row if k not in self.columns]
         if new:
-            old = read(self.path) if self.columns else None
+            old = []
+            if self.columns:  # the old rows as the text they are: nothing re-typed on the way
+                with open(self.path, newline="") as fh:
+                    old = list(csv.reader(fh))[1:]
             self.columns += new
             tmp = self.path.with_name(self.path.name + ".tmp")
             with open(tmp, "w", newline="") as fh:  # then renamed: a kill keeps the old table
-                w = csv.DictWriter(fh, self.columns)
-                w.writeheader()
-                if old is not None:
-                    for rec in old.to_dict("records"):
-                        w.writerow({k: _cell(v) for k, v in rec.items()})
+                w = csv.writer(fh)
+                w.writerow(self.columns)
+                for rec in old:
+                    w.writerow(rec + [""] * (len(self.columns) - len(rec)))
                 fh.flush()
                 os.fsync(fh.fileno())
             os.replace(tmp, self.path)

@@ -321,10 +321,12 @@ def _bench_cross(suite, args) -> int:
                        formulation=c["formulation"], solver=c["solver"],
                        time_limit=args.time_limit or c["time_limit"], out=out, quiet=args.quiet,
                        semantics=c["semantics"], jobs=args.jobs, resume=True, name=c["name"],
-                       suite=suite.name, settings=c["settings"], fresh=False)
+                       suite=suite.name, settings=c["settings"], fresh=False,
+                       part=tuple(c["part"]) if "part" in c else None)
         _print_disagreements(res)
         cnt = res["counts"]
-        print(f"{c['name']}: {len(formulas)} formulas: {cnt['satisfiable']} satisfiable, "
+        label = c["name"] + (f" [{c['part'][0]}:{c['part'][1]}]" if "part" in c else "")
+        print(f"{label}: {len(res['formulas'])} formulas: {cnt['satisfiable']} satisfiable, "
               f"{cnt['unsatisfiable']} unsatisfiable, {cnt['time_limit']} time-limited, "
               f"{cnt['disagree']} disagreements")
         total = {k: total[k] + cnt[k] for k in total}

@@ -2,6 +2,7 @@
 queries, and stutter (infinite-word) semantics; every encoding cross-checked on each."""
 import itertools
 import json
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -110,18 +111,44 @@ def test_stride_regions_in_scenario_files_are_validated(tmp_path, capsys):
 
 
 # ---- accessibility queries ---------------------------------------------------------------
-def test_reach_finds_the_smallest_K_and_proves_the_one_before(quad):
+def test_reach_finds_the_smallest_K_in_one_model(quad):
     res = api.reach(quad, "R4", 6, minimal=True)
-    assert res["reachable"] is True
+    assert res["reachable"] is True and res["minimal_proven"] is True
     K = res["within"]
-    assert K >= 3  # both fixed footsteps are in R1
-    # every smaller K was tried and proven unreachable, and the witness reaches R4 at footstep K
-    # first (an earlier arrival, then stepping in place, would make K - 1 reachable)
-    assert [r["within"] for r in res["rows"]] == list(range(1, K + 1))
-    assert [r["status"] for r in res["rows"]] == ["infeasible"] * (K - 1) + ["optimal"]
-    assert res["rows"][-1]["trace"].index("R4") == K - 1
-    before = api.reach(quad, "R4", K - 1)
-    assert before["reachable"] is False and before["rows"][-1]["status"] == "infeasible"
+    assert K >= 3 and len(res["rows"]) == 1  # both fixed footsteps are in R1; one model
+    assert res["rows"][0]["trace"].index("R4") == K - 1 and res["rows"][0]["trace_ok"]
+    # every smaller K is unreachable: each proven by its own feasibility solve
+    for k in range(1, K):
+        before = api.reach(quad, "R4", k)
+        assert before["reachable"] is False and before["rows"][-1]["status"] == "infeasible"
+    assert api.reach(quad, "R4", K)["reachable"] is True
+
+
+def test_reach_answers_both_ways_on_20_footsteps_within_seconds(capsys):
+    t0 = time.process_time()
+    code = main(["reach", "paper-until", "--region", "R3", "--within", "20", "--json"])
+    res = json.loads(capsys.readouterr().out)
+    assert code == 0 and res["reachable"] is True and res["rows"][0]["trace_ok"]
+    code = main(["reach", str(DATA / "island.toml"), "--region", "Island", "--within", "20", "--json"])
+    res = json.loads(capsys.readouterr().out)
+    assert code == 0 and res["reachable"] is False and res["rows"][0]["status"] == "infeasible"
+    assert time.process_time() - t0 < 30
+
+
+def test_reach_is_a_feasibility_problem_and_a_witness_under_a_limit_counts(quad, monkeypatch):
+    from footstep_ltl import solvers
+    seen = []
+    real = solvers.solve
+
+    def limited(model, solver, time_limit=None, **kw):
+        seen.append(model.objective.coef)
+        res = real(model, solver, time_limit=time_limit, **kw)
+        res.status = solvers.Status.TIME_LIMIT  # as if a limit had stopped it after its first plan
+        return res
+    monkeypatch.setattr(api.solvers, "solve", limited)
+    res = api.reach(quad, "R4", 6)
+    assert seen == [{}]  # a zero objective: the first plan ends the search
+    assert res["reachable"] is True and res["rows"][0]["status"] == "time_limit"
 
 
 def test_reach_cli(capsys):

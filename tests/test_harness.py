@@ -237,3 +237,57 @@ def test_jobs_run_in_processes_and_are_recorded(tmp_path):
     df = read(out)
     assert len(rows) == len(df) == 2 and (df["jobs"] == 2).all()
     assert set(df["status"]) <= {"optimal", "infeasible"} and df["trace_ok"].all()
+
+
+TWO_SOLVERS = f'''
+name = "two"
+solvers = ["scip", "cvxpy:SCIP"]
+encodings = ["direct", "direct-tight"]
+time_limit = 60.0
+
+[[cases]]
+scenario = "{DATA / 'quad.toml'}"
+formula = "F R4"
+horizons = [5, 6]
+'''
+
+
+def _keys(df):
+    return sorted(tuple(str(v) for v in k) for k in df[["case", "encoding", "solver"]].itertuples(index=False))
+
+
+def test_resume_after_kill_9_on_a_two_solver_suite_loses_and_duplicates_nothing(tmp_path):
+    """A suite of 2 horizons x 2 encodings x 2 solvers, killed with SIGKILL after some rows
+    landed, then a half-written line appended (a kill in the middle of a write), then resumed:
+    every run is in the table exactly once, and runs whose sibling with the other solver had
+    finished are not skipped."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    suite = tmp_path / "two.toml"
+    suite.write_text(TWO_SOLVERS)
+    out = tmp_path / "two.csv"
+    cmd = [sys.executable, "-m", "footstep_ltl.cli", "bench", str(suite), "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if out.exists() and out.read_bytes().count(b"\n") >= 3:  # header and two rows
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    first = read(out)
+    assert 2 <= len(first) < 8, len(first)
+    with open(out, "ab") as fh:  # a row cut short by the kill
+        fh.write(b"two,quad-N6,0,half-written")
+    assert main(["bench", str(suite), "--out", str(out), "--resume", "--quiet"]) == 0
+    df = read(out)
+    assert len(df) == 8 and not df.duplicated(["case", "encoding", "solver"]).any()
+    expected = sorted((c, e, s) for c in ("quad-N5", "quad-N6") for e in ("direct", "direct-tight")
+                      for s in ("scip", "cvxpy:SCIP"))
+    assert _keys(df) == expected
+    assert _keys(first) == sorted(set(_keys(first)))  # the first rows kept as they were
+    assert set(map(tuple, first[["case", "encoding", "solver", "objective"]].astype(str).values)) <= \
+        set(map(tuple, df[["case", "encoding", "solver", "objective"]].astype(str).values))
