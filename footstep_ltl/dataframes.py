@@ -52,10 +52,11 @@ def run_suite(suite: str, out: str, repeat: int | None = None, time_limit: float
 
 
 def reach(scenario, region: str, within: int, minimal: bool = False, **kw) -> pd.DataFrame:
-    """The accessibility query; one row per horizon tried, ``attrs['reachable']``."""
+    """The accessibility query: its one solve as a row; ``attrs['reachable']``, ``within`` and
+    ``minimal_proven``."""
     res = api.reach(_scenario(scenario), region, within, minimal, **kw)
     df = pd.DataFrame(res["rows"])
-    df.attrs.update(reachable=res["reachable"], within=res["within"])
+    df.attrs.update(reachable=res["reachable"], within=res["within"], minimal_proven=res["minimal_proven"])
     return df
 
 

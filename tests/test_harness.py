@@ -291,3 +291,41 @@ def test_resume_after_kill_9_on_a_two_solver_suite_loses_and_duplicates_nothing(
     assert _keys(first) == sorted(set(_keys(first)))  # the first rows kept as they were
     assert set(map(tuple, first[["case", "encoding", "solver", "objective"]].astype(str).values)) <= \
         set(map(tuple, df[["case", "encoding", "solver", "objective"]].astype(str).values))
+
+
+def test_a_new_column_keeps_the_old_rows_text(tmp_path):
+    """Regression: the header rewrite read the old rows with pandas and wrote them back re-typed
+    (formula "false" became "False", a seed of 1 became 1.0), so --resume no longer knew them."""
+    import csv
+    from footstep_ltl.bench.table import CsvAppender
+    out = tmp_path / "t.csv"
+    t = CsvAppender(out)
+    t.append({"suite": "s", "formula": "false", "seed": 1, "nodes": None})
+    t.append({"suite": "s", "formula": "true", "seed": None, "nodes": 5, "extra": "x"})
+    rows = list(csv.DictReader(open(out, newline="")))
+    assert [(r["formula"], r["seed"], r["nodes"], r["extra"]) for r in rows] == \
+        [("false", "1", "", ""), ("true", "", "5", "x")]
+
+
+def test_pattern_families_map_their_propositions_onto_the_regions():
+    dac = cross_mod.pattern_formulas("dac", ["R1", "R2", "R3"])
+    assert len(dac) == 55 and dac[1] == "(F R1) -> ((!R2) U R1)"
+    # p0..p5 onto three regions: p_i is region i mod 3, the same formulas every time
+    assert dac == cross_mod.pattern_formulas("dac", ["R1", "R2", "R3"])
+    assert "R4" not in " ".join(dac)
+    assert {f: len(cross_mod.pattern_formulas(f, ["A1", "A2"])) for f in ("eh", "sb", "p")} == \
+        {"eh": 12, "sb": 27, "p": 20}
+
+
+def test_cross_from_a_formula_file_with_jobs_and_resume(tmp_path, capsys):
+    formulas = tmp_path / "f.txt"
+    formulas.write_text("# two formulas\nF R4\n\nG !R4\n")
+    out = tmp_path / "x.csv"
+    argv = ["cross", str(DATA / "quad.toml"), "--formulas", str(formulas), "--horizon", "5",
+            "--encodings", "direct,product", "--jobs", "2", "--out", str(out), "--quiet"]
+    assert main(argv) == 0
+    assert "2 formulas x 2 encodings" in capsys.readouterr().out
+    assert main(argv + ["--resume"]) == 0  # nothing left to run, the counts from the table
+    assert "2 satisfiable, 0 unsatisfiable" in capsys.readouterr().out
+    df = read(out)
+    assert len(df) == 4 and set(df["formula"]) == {"F R4", "G !R4"}
