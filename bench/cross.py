@@ -190,3 +190,28 @@ def _tally(state, text, group, ok=None, problems=None) -> None:
         counts["satisfiable"] += 1
     elif statuses == {Status.INFEASIBLE}:
         counts["unsatisfiable"] += 1
+
+
+def summary(path) -> list[dict]:
+    """Per cross-check entry of a table: formulas, their verdicts and the time taken, with
+    every formula's rows judged again by :func:`footstep_ltl.api.agree` (not read from the
+    table's ``agree`` column)."""
+    import pandas as pd
+    df = read(path)
+    df["entry"] = df["case"].str.rsplit("#", n=1).str[0]
+    out = []
+    for entry, rows in df.groupby("entry", sort=False):
+        state = {"rows": [], "disagreements": [],
+                 "counts": {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}}
+        for case, g in rows.groupby("case", sort=False):
+            recs = [{k: (None if isinstance(v, float) and v != v else v) for k, v in r.items()}
+                    for r in g.to_dict("records")]
+            _tally(state, recs[0]["formula"], recs)
+        start = pd.to_datetime(rows["start_time"], utc=True)
+        out.append({"entry": entry, "semantics": rows["semantics"].iloc[0], "horizon": int(rows["horizon"].iloc[0]),
+                    "formulation": rows["formulation"].iloc[0], "formulas": rows["case"].nunique(),
+                    "runs": len(rows), **state["counts"],
+                    "solve_cpu_s": float(rows["solve_seconds"].sum()),
+                    "first_start": str(start.min()), "last_start": str(start.max()),
+                    "disagreements": [d["formula"] for d in state["disagreements"]]})
+    return out

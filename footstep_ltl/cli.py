@@ -316,8 +316,8 @@ def _bench_cross(suite, args) -> int:
         Path(out).unlink()
     total = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0}
     for c, sc, formulas in plans:
-        res = cr.cross(sc, formulas=formulas, seed=c["seed"] if "random" in c or not
-                       ("patterns" in c or "formulas" in c) else None, encodings=c["encodings"],
+        seed = None if ("patterns" in c or "formulas" in c) else c["seed"]
+        res = cr.cross(sc, formulas=formulas, seed=seed, encodings=c["encodings"],
                        formulation=c["formulation"], solver=c["solver"],
                        time_limit=args.time_limit or c["time_limit"], out=out, quiet=args.quiet,
                        semantics=c["semantics"], jobs=args.jobs, resume=True, name=c["name"],

@@ -329,3 +329,6 @@ def test_cross_from_a_formula_file_with_jobs_and_resume(tmp_path, capsys):
     assert "2 satisfiable, 0 unsatisfiable" in capsys.readouterr().out
     df = read(out)
     assert len(df) == 4 and set(df["formula"]) == {"F R4", "G !R4"}
+    (entry,) = cross_mod.summary(out)  # judged again from the table alone
+    assert (entry["entry"], entry["formulas"], entry["runs"], entry["satisfiable"], entry["disagree"]) == \
+        ("quad", 2, 4, 2, 0)
