@@ -1,7 +1,9 @@
 """Figures drawn from a saved results table only (never by solving): column-width PNG and PDF."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
+import tempfile
 
 import matplotlib
 
@@ -14,7 +16,7 @@ import pandas as pd  # noqa: E402
 from ..status import Status  # noqa: E402
 from . import stats  # noqa: E402
 from .stats import with_configs  # noqa: E402
-from .table import read  # noqa: E402
+from .table import read, read_checked  # noqa: E402
 
 WIDTH = 3.5  # inches: one IEEE column
 #: markers of the encodings, in registry order
@@ -240,8 +242,8 @@ def times_per_case(df, out):
         y = np.arange(len(cases)) + (j - 1.5) * 0.12
         t = d["solve_seconds"].clip(lower=0.01).to_numpy()
         full = np.array([c not in lim for c in cases])
-        ax.plot(t[full], y[full], _marker(enc), ms=3, ls="none", label=e, color=f"C{j}")
-        ax.plot(t[~full], y[~full], _marker(enc), ms=3, ls="none", mfc="none", color=f"C{j}")
+        ax.plot(t[full], y[full], _marker(enc, _encodings(df)), ms=3, ls="none", label=e, color=f"C{j}")
+        ax.plot(t[~full], y[~full], _marker(enc, _encodings(df)), ms=3, ls="none", mfc="none", color=f"C{j}")
     ax.set_yticks(range(len(cases)), cases, fontsize=5)
     ax.invert_yaxis()
     ax.set_xscale("log")
@@ -315,20 +317,24 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
     """Every figure of a saved table into ``out``, and summary.md; returns the files written."""
     from .summary import markdown, patterns_markdown, statistics
 
-    raw = read(table)
+    raw = read_checked(table)
     df = with_configs(raw)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for fig in FIGURES:
-        paths += fig(df, out)
-    md = out / "summary.md"
-    md.write_text(f"Summary of `{table}` (medians over repeats and seeds)\n\n"
-                  + markdown(raw, reference or default_reference(raw))
-                  + "\n## Statistics\n\n" + statistics(raw))
-    paths.append(md)
-    if "mission" in raw.columns and raw["mission"].map(lambda m: isinstance(m, str)).any():
-        pmd = out / "patterns.md"
-        pmd.write_text(f"Per pattern, from `{table}`\n\n" + patterns_markdown(raw))
-        paths.append(pmd)
-    return paths
+    # drawn into a folder beside the output and moved in at the end: a failure writes nothing
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out.parent, prefix=".figures-") as tmp:
+        stage = Path(tmp)
+        for fig in FIGURES:
+            fig(df, stage)
+        (stage / "summary.md").write_text(f"Summary of `{table}` (medians over repeats and seeds)\n\n"
+                                          + markdown(raw, reference or default_reference(raw))
+                                          + "\n## Statistics\n\n" + statistics(raw))
+        if "mission" in raw.columns and raw["mission"].map(lambda m: isinstance(m, str)).any():
+            (stage / "patterns.md").write_text(f"Per pattern, from `{table}`\n\n" + patterns_markdown(raw))
+        out.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for f in sorted(stage.iterdir()):
+            os.replace(f, out / f.name)
+            paths.append(out / f.name)
+    md = [p for p in paths if p.suffix == ".md"]
+    return [p for p in paths if p.suffix != ".md"] + md

@@ -174,6 +174,7 @@ def patterns_markdown(df: pd.DataFrame) -> str:
               + ", ".join(f"{e} {n}" for e, n in wins.items())
               + "; total solve seconds: " + ", ".join(f"{e} {totals[e]:.1f}" for e in encodings)
               + f" ({setup})"]
+    return "\n".join(lines) + "\n"
 
 
 def _ci(v: tuple, spec: str) -> str:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from datetime import datetime, timezone
 import csv
+import io
 import json
 import math
 import os
@@ -59,6 +60,7 @@ class CsvAppender:
     def __init__(self, path: str | Path):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        repair(self.path)
         self.columns: list[str] = []
         if self.path.exists() and self.path.stat().st_size > 0:
             with open(self.path, newline="") as fh:
@@ -67,18 +69,28 @@ class CsvAppender:
     def append(self, row: dict) -> None:
         new = [k for k in row if k not in self.columns]
         if new:
-            old = read(self.path) if self.columns else None
+            old = []
+            if self.columns:  # the old rows as the text they are: nothing re-typed on the way
+                with open(self.path, newline="") as fh:
+                    old = list(csv.reader(fh))[1:]
             self.columns += new
-            with open(self.path, "w", newline="") as fh:
-                w = csv.DictWriter(fh, self.columns)
-                w.writeheader()
-                if old is not None:
-                    for rec in old.to_dict("records"):
-                        w.writerow({k: _cell(v) for k, v in rec.items()})
-        with open(self.path, "a", newline="") as fh:
-            csv.DictWriter(fh, self.columns).writerow({k: _cell(row.get(k)) for k in self.columns})
-            fh.flush()
-            os.fsync(fh.fileno())
+            tmp = self.path.with_name(self.path.name + ".tmp")
+            with open(tmp, "w", newline="") as fh:  # then renamed: a kill keeps the old table
+                w = csv.writer(fh)
+                w.writerow(self.columns)
+                for rec in old:
+                    w.writerow(rec + [""] * (len(self.columns) - len(rec)))
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, self.path)
+        buf = io.StringIO()
+        csv.DictWriter(buf, self.columns).writerow({k: _cell(row.get(k)) for k in self.columns})
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+        try:  # one write per row: a kill leaves a whole row or a half line that repair() drops
+            os.write(fd, buf.getvalue().encode())
+            os.fsync(fd)
+        finally:
+            os.close(fd)
 
 
 #: SCIP reports an unbounded dual bound as +-1e20 (its infinity); tables written before that
@@ -103,16 +115,88 @@ def read(path: str | Path) -> pd.DataFrame:
 
 
 def done_keys(path: str | Path) -> set[tuple]:
-    """Keys of the rows already in a table (for --resume)."""
+    """Keys of the rows already in a table (for --resume); a table without the key columns
+    (written before they were all recorded) has none."""
+    return set(key_rows(path))
+
+
+def key_rows(path: str | Path) -> dict[tuple, int]:
+    """{run key: row number} of a table's rows, read as text."""
     p = Path(path)
     if not p.exists() or p.stat().st_size == 0:
-        return set()
-    df = pd.read_csv(p, usecols=lambda c: c in KEY_COLUMNS, dtype=str, keep_default_na=False)
-    if "solver_seed" not in df.columns and len(df.columns):
-        df["solver_seed"] = "0"  # a table from before seeds: SCIP's default path is seed 0
+        return {}
+    df = pd.read_csv(p, dtype=str, keep_default_na=False)
     if not all(c in df.columns for c in KEY_COLUMNS):
-        return set()
-    return set(map(tuple, df[list(KEY_COLUMNS)].itertuples(index=False, name=None)))
+        return {}
+    return {Run.key_of(rec): i for i, rec in enumerate(df.to_dict("records"))}
+
+
+def check_appendable(path: str | Path, param: str = "out") -> None:
+    """An existing table that rows may be appended to: a CSV whose header has every key
+    column. Refuses anything else (a foreign file, garbage, an older table) without touching it."""
+    from ..errors import InputError
+    from ..inputs import read_text_input
+    p = Path(path)
+    if not p.exists() or (p.is_file() and p.stat().st_size == 0):
+        return
+    text = read_text_input(p, "results table")
+    header = next(csv.reader(io.StringIO(text.split("\n", 1)[0])), [])
+    missing = [c for c in KEY_COLUMNS if c not in header]
+    if missing:
+        raise InputError(f"{path}: not a results table of this version (no column {', '.join(missing)}); "
+                         f"give another file", param)
+
+
+def repair(path: str | Path) -> int:
+    """Drop a half-written last line (a run killed while writing its row): the file is cut
+    after its last complete line. Returns the number of bytes dropped."""
+    p = Path(path)
+    if not p.exists():
+        return 0
+    data = p.read_bytes()
+    if not data or data.endswith(b"\n"):
+        return 0
+    keep = data[:data.rfind(b"\n") + 1]
+    with open(p, "r+b") as fh:
+        fh.truncate(len(keep))
+    return len(data) - len(keep)
+
+
+#: the columns a table needs for the figures and summaries, and those of them that are numbers
+NEEDED_COLUMNS = ("case", "encoding", "status", "solve_seconds")
+NUMERIC_COLUMNS = ("solve_seconds", "build_seconds", "translate_seconds", "horizon", "binaries",
+                   "relaxation_gap", "root_gap", "objective", "gap", "floor_seconds", "repeat")
+
+
+def read_checked(path: str | Path) -> pd.DataFrame:
+    """A results table for the figures, every problem an InputError naming the file: not a
+    regular UTF-8 file, not CSV, no rows, a needed column missing, an unknown status, a text
+    where a number belongs, a plan that does not parse."""
+    from ..errors import InputError
+    from ..inputs import read_text_input
+    from ..solvers import Status
+    text = read_text_input(path, "results table")
+    where = str(path)
+    try:
+        raw = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise InputError(f"{where}: not a CSV results table ({' '.join(str(exc).split())[:120]})") from None
+    missing = [c for c in NEEDED_COLUMNS if c not in raw.columns]
+    if missing:
+        raise InputError(f"{where}: not a results table of this tool (no column {', '.join(missing)})")
+    if raw.empty:
+        raise InputError(f"{where}: the table has no rows")
+    bad = sorted(set(raw["status"]) - {s.value for s in Status})
+    if bad:
+        raise InputError(f"{where}: unknown status {bad[0]!r} (a truncated or foreign table?)")
+    for col in (c for c in NUMERIC_COLUMNS if c in raw.columns):
+        vals = raw[col][raw[col] != ""]
+        if pd.to_numeric(vals, errors="coerce").isna().any():
+            raise InputError(f"{where}: column {col} holds text where numbers belong")
+    try:
+        return read(io.StringIO(text))
+    except (ValueError, TypeError) as exc:  # a JSON column (plan, trace) that does not parse
+        raise InputError(f"{where}: a plan or trace column does not parse ({exc.__class__.__name__})") from None
 
 
 def write_parquet(path: str | Path) -> Path | None:

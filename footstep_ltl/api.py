@@ -12,16 +12,26 @@ from . import formula as fl
 from . import solvers
 from .encodings import ENCODINGS
 from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, parse_formulation
+from .encodings.model import Expr, sum_exprs
 from .errors import InputError, TranslationTimeout
-from .scenario import Scenario, load
+from .scenario import MAX_HORIZON, Scenario, load
 from .solvers import DEFAULT_SOLVER, Status
+from .polish import polish
 from .solvers.base import relative_gap
 from .verify import extract_plan, verify
 from . import warmstart
 from .warmstart import wanted
 
-#: agreement tolerance on objectives, on top of the solvers' reported gaps
-AGREE_RTOL = 1e-6
+#: agreement (see :func:`agree`): a lower bound may exceed a verified polished plan's cost by
+#: BOUND_RTOL relative (rounding in the solvers' bounds) plus FEASTOL times the plan's
+#: sensitivity (the sum of its rows' multipliers): what a violation of FEASTOL, SCIP's
+#: feasibility tolerance and a bound on the polishing solver's, can move the cost by
+BOUND_RTOL = 1e-7
+FEASTOL = 1e-8
+#: two rows with the same discrete plan polish the same QCQP: their costs agree to this
+SAME_PLAN_RTOL = 1e-9
+#: Spot's time per translation (and per trace check) when the run has no time limit
+DEFAULT_TRANSLATE_LIMIT = 60.0
 
 
 def encoding_groups() -> set[str]:
@@ -82,8 +92,9 @@ def build(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     fm = build_footstep(scenario, formulation)
     facts = ENCODINGS[encoding]().encode(fm, f, translate_time_limit=translate_time_limit,
                                          semantics=semantics) or {}
-    secs = time.perf_counter() - t0 - facts.get("translate_seconds", 0.0)
-    return Instance(scenario, f, encoding, formulation, fm, facts, max(0.0, secs))
+    # the translation's wall time is inside t0..now (none on a cache hit); build time is the rest
+    secs = time.perf_counter() - t0 - facts.get("translate_wall_seconds", 0.0)
+    return Instance(scenario, f, encoding, formulation, fm, facts, secs)
 
 
 def size_row(inst: Instance) -> dict:
@@ -93,12 +104,13 @@ def size_row(inst: Instance) -> dict:
             "encoding_continuous": m.count("C", encoding_groups()),
             "automaton_states": inst.facts.get("automaton_states"),
             "automaton_transitions": inst.facts.get("automaton_transitions"),
-            "translate_seconds": inst.facts.get("translate_seconds", 0.0)}
+            "translate_seconds": inst.facts.get("translate_seconds", 0.0),
+            "translation_cached": inst.facts.get("translation_cached")}
 
 
 def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
           solver: str = DEFAULT_SOLVER, time_limit: float | None = None,
-          settings: dict | None = None, translate_time_limit: float | None = 60.0,
+          settings: dict | None = None, translate_time_limit: float | None = None,
           relaxation: bool = True, floor: bool = False, semantics: str = "ltlf",
           warm_start: str | bool = "auto", seed: int | None = None) -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
@@ -121,6 +133,8 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     """
     check_semantics(semantics)
     check_warm_start(warm_start)
+    if translate_time_limit is None:  # Spot's translation and trace check get the run's limit
+        translate_time_limit = time_limit if time_limit is not None else DEFAULT_TRANSLATE_LIMIT
     row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
            "horizon": scenario.horizon,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
@@ -144,16 +158,22 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
                root_bound=res.root_bound,
                solver_version=res.solver_version, message=res.message,
                trace=None, trace_ok=False, footsteps=None, plan_ok=None,
-               solver_vars=res.extra.get("solver_vars"),
+               solver_vars=res.extra.get("solver_vars"), solver_iterations=res.extra.get("solver_iterations"),
                solver_constraints=res.extra.get("solver_constraints"))
     if res.values is not None:
         poses, trace, feet = extract_plan(inst.fm, res.values)
-        chk = verify(scenario, inst.formula, poses, trace, res.objective, feet, semantics)
+        chk = verify(scenario, inst.formula, poses, trace, res.objective, feet, semantics,
+                     translate_time_limit)
         row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
                    footsteps=[list(p) for p in poses], objective_check=chk["objective_check"])
         if not chk["plan_ok"]:
             row["status"] = Status.ERROR
             row["message"] = "plan failed verification: " + "; ".join(chk["errors"])
+        row.update(polish(scenario, formulation, inst.model, res.values, trace, feet)
+                   if trace is not None else {"polish_ok": False, "objective_polished": None})
+        if trace is not None and not row["polish_ok"] and row["status"] != Status.ERROR:
+            row["status"] = Status.ERROR
+            row["message"] = "polished plan failed verification: " + row["polish_message"]
     elif res.status.has_plan:
         row["status"] = Status.ERROR
         row["message"] = "solver reported optimal without a solution"
@@ -265,11 +285,18 @@ def status_of(row: dict) -> Status:
 
 
 def agree(rows: list[dict]) -> tuple[bool, list[str]]:
-    """Same status, objectives equal within AGREE_RTOL plus the reported gaps, every plan verified."""
+    """The agreement criterion (README "Compare encodings"); returns (agree, problems).
+
+    Objectives are compared on polished plans (:mod:`footstep_ltl.polish`): ``p`` is the
+    cost of a plan verified at 1e-7, an upper bound on the optimum. A solver's dual bound
+    ``d`` (its objective minus its gap) is a lower bound on the optimum of its own model,
+    which is the same instance. So every ``d`` must lie below every ``p`` (BOUND_RTOL), and two
+    rows with the same discrete plan must have the same ``p`` (SAME_PLAN_RTOL). Besides: the
+    same proven status, no error, every plan verified, no plan where infeasibility was proved.
+    """
     problems = []
     rows = [r for r in rows if status_of(r).answered]  # a licence refusal: nothing to compare
     proven = [r for r in rows if status_of(r).proven]
-    opt = [r for r in proven if status_of(r) == Status.OPTIMAL]
     for r in rows:
         if status_of(r) == Status.ERROR:
             problems.append(f"{_label(r)}: error: {r.get('message', '')}")
@@ -277,22 +304,48 @@ def agree(rows: list[dict]) -> tuple[bool, list[str]]:
             problems.append(f"{_label(r)}: plan's trace fails the checkers")
     if len({status_of(r) for r in proven}) > 1:
         problems.append("status differs: " + ", ".join(f"{_label(r)}={r['status']}" for r in proven))
-    for a, b in itertools.combinations(opt, 2):
-        tol = AGREE_RTOL * max(1.0, abs(a["objective"])) + _gap_abs(a) + _gap_abs(b)
-        if abs(a["objective"] - b["objective"]) > tol:
-            problems.append(f"objective differs: {_label(a)}={a['objective']:.8g} "
-                            f"{_label(b)}={b['objective']:.8g}")
-    # a time-limited incumbent below a proven optimum is also a contradiction
-    for r in rows:
-        if status_of(r) == Status.TIME_LIMIT and r.get("objective") is not None:
-            for o in opt:
-                if r["objective"] < o["objective"] - AGREE_RTOL * max(1.0, abs(o["objective"])) - _gap_abs(o):
-                    problems.append(f"{_label(r)} found {r['objective']:.8g}, below the optimum "
-                                    f"{o['objective']:.8g} proven by {_label(o)}")
-            for o in proven:
-                if status_of(o) == Status.INFEASIBLE:
-                    problems.append(f"{_label(r)} found a plan, {_label(o)} proved infeasibility")
+    planned = [r for r in rows if _number(r.get("objective_polished")) is not None
+               and status_of(r) != Status.ERROR]
+    for a in rows:
+        d = _lower_bound(a)
+        for b in planned:
+            p = b["objective_polished"]
+            slack = BOUND_RTOL * max(1.0, abs(p)) + FEASTOL * (_number(b.get("polish_sensitivity")) or 0.0)
+            if d is not None and d > p + slack:
+                problems.append(f"{_label(a)} bounds the optimum below by {d:.10g}, above the verified "
+                                f"plan of {_label(b)} at {p:.10g}")
+    for a, b in itertools.combinations(planned, 2):
+        pa, pb = a["objective_polished"], b["objective_polished"]
+        if a.get("discrete_plan") and a.get("discrete_plan") == b.get("discrete_plan") and \
+                abs(pa - pb) > SAME_PLAN_RTOL * max(1.0, abs(pa)):
+            problems.append(f"same discrete plan, polished objectives differ: {_label(a)}={pa:.12g} "
+                            f"{_label(b)}={pb:.12g}")
+    for r in planned:
+        for o in proven:
+            if status_of(o) == Status.INFEASIBLE:
+                problems.append(f"{_label(r)} found a plan, {_label(o)} proved infeasibility")
     return not problems, problems
+
+
+def _number(v):
+    """A finite float, or None (rows read back from CSV carry NaN for missing numbers)."""
+    if v is None or isinstance(v, bool):
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _lower_bound(r) -> float | None:
+    """The row's proven lower bound on the optimum: the dual bound, else objective - gap."""
+    if status_of(r) not in (Status.OPTIMAL, Status.TIME_LIMIT):
+        return None
+    d = _number(r.get("dual_bound"))
+    if d is not None:
+        return d
+    obj, gap = _number(r.get("objective")), _number(r.get("gap"))
+    if obj is None or gap is None:
+        return None
+    return obj - gap * max(1.0, abs(obj))
 
 
 def _label(r) -> str:
@@ -301,12 +354,6 @@ def _label(r) -> str:
         if r.get(key, default) != default:
             parts.append(str(r[key]))
     return "/".join(parts)
-
-
-def _gap_abs(r) -> float:
-    if r.get("gap") is None or r.get("objective") is None:
-        return 0.0
-    return r["gap"] * max(1.0, abs(r["objective"]))
 
 
 def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMULATION,
@@ -329,26 +376,53 @@ def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,
           encoding: str = "direct-tight", formulation: str = DEFAULT_FORMULATION, solver: str = DEFAULT_SOLVER,
           time_limit: float | None = None) -> dict:
     """The paper's accessibility query: can footstep ``within`` (1-based) or an earlier one be
-    in ``region``?  Encodes F[0:K-1] region on a horizon of K footsteps (at least 3) and solves:
-    feasible means reachable (with a witness plan), a proven infeasibility means unreachable.
-    With ``minimal`` it tries K = 1, 2, ... up to ``within`` and reports the smallest reachable.
-    Returns {'region', 'within', 'reachable': True | False | None, 'rows': [...]}."""
+    in ``region``?  A feasibility problem: F[0:K-1] region on a horizon of K footsteps (at
+    least 3) with a zero objective, so the solver stops at its first plan. Reachable as soon
+    as one plan is found and verified (even when a limit stopped the solver), unreachable only
+    when the solver proves infeasibility. With ``minimal``, one model on the horizon
+    ``within`` minimises the first footstep in the region: the answer is the smallest K such
+    that a plan of ``within`` footsteps has footstep K in the region.
+    Returns {'region', 'within', 'reachable': True | False | None, 'minimal_proven', 'rows'}."""
     if region not in scenario.region_names:
         raise InputError(f"{region!r} is not a region of {scenario.name} "
                          f"(regions: {', '.join(scenario.region_names)})", "region")
-    if within < 1:
-        raise InputError(f"must be at least 1, got {within}", "within")
-    rows = []
-    for K in (range(1, within + 1) if minimal else [within]):
-        sc = scenario.with_(formula=f"F[0:{K - 1}] {region}", horizon=max(3, K))
-        row = solve(sc, encoding, formulation, solver, time_limit, relaxation=False)
-        row["within"] = K
-        rows.append(row)
-        if row["status"] == Status.OPTIMAL and minimal:
-            break
-    last = rows[-1]
-    verdict = {Status.OPTIMAL: True, Status.INFEASIBLE: False}.get(last["status"])
-    return {"region": region, "within": last["within"], "reachable": verdict, "rows": rows}
+    if not 1 <= within <= MAX_HORIZON:
+        raise InputError(f"must be from 1 to {MAX_HORIZON}, got {within}", "within")
+    check_encoding(encoding)
+    sc = scenario.with_(formula=f"F[0:{within - 1}] {region}", horizon=max(3, within))
+    inst = build(sc, encoding, formulation, time_limit or DEFAULT_TRANSLATE_LIMIT)
+    m = inst.model
+    m.objective = Expr()
+    if minimal:  # u_k <= sum_{j<=k} H[region, j]; minimise the footsteps before the first arrival
+        H = inst.fm.H[region]
+        for k in range(sc.horizon):
+            u = m.add_var(f"arrived[{k}]", "C", 0.0, 1.0, "reach")
+            m.le(u, sum_exprs(H[: k + 1]), f"arrived[{k}]")
+            m.objective = m.objective + (1 - u)
+    res = solvers.solve(m, solver, time_limit=time_limit)
+    row = {"scenario": sc.name, "formula": sc.formula, "horizon": sc.horizon, "encoding": encoding,
+           "formulation": formulation, "solver": solver, "status": res.status, "objective": res.objective,
+           "solve_seconds": res.solve_seconds, "nodes": res.nodes, "message": res.message,
+           "build_seconds": inst.build_seconds, "trace": None, "trace_ok": False, "footsteps": None}
+    if res.values is not None:
+        poses, trace, feet = extract_plan(inst.fm, res.values)
+        chk = verify(sc, inst.formula, poses, trace, None, feet, translate_time_limit=DEFAULT_TRANSLATE_LIMIT)
+        row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
+                   footsteps=[list(p) for p in poses])
+        if not chk["plan_ok"]:
+            row.update(status=Status.ERROR, message="plan failed verification: " + "; ".join(chk["errors"]))
+    verified = bool(row.get("plan_ok"))
+    verdict = True if verified else (False if row["status"] == Status.INFEASIBLE else None)
+    K = within
+    if verified:
+        K = next(k for k, r in enumerate(row["trace"]) if r == region) + 1
+        if minimal and K < sc.horizon:  # the witness up to its first arrival
+            row.update(trace=row["trace"][:max(K, 3)], footsteps=row["footsteps"][:max(K, 3)],
+                       feet=row["feet"][:max(K, 3)])
+    row["within"] = K if minimal else within
+    return {"region": region, "within": row["within"], "reachable": verdict,
+            "minimal_proven": bool(minimal and verified and row["status"] == Status.OPTIMAL),
+            "first": K if verified else None, "rows": [row]}
 
 
 __all__ = ["reach", "ENCODINGS", "Instance", "build", "solve", "compare", "agree", "load", "size_row",

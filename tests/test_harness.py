@@ -65,10 +65,14 @@ def test_suite_expands_cases_and_writes_rows(tmp_path):
         assert r["binaries"] == inst.model.binaries and r["constraints"] == inst.model.constraints
     assert (df["encoding_binaries"] == 0).all()  # both encodings add no binaries
     assert (df.loc[df["encoding"] == "direct-tight", "translate_seconds"] == 0).all()
-    assert (df.loc[df["encoding"] == "product-relaxed", "translate_seconds"] > 0).all()
-    # (build time is wall time less the translation's; a translation cached by an earlier test
-    # still counts its first time, so only the direct encoding's build time is surely positive)
-    assert (df["build_seconds"] >= 0).all() and (df.loc[df["encoding"] == "direct-tight", "build_seconds"] > 0).all()
+    # a translation spends time once; a cache hit (the same formula earlier in this process)
+    # reports none, and says so
+    prod = df[df["encoding"] == "product-relaxed"]
+    assert prod["translation_cached"].notna().all()
+    assert (prod.loc[~prod["translation_cached"].astype(bool), "translate_seconds"] > 0).all()
+    assert (prod.loc[prod["translation_cached"].astype(bool), "translate_seconds"] == 0).all()
+    # build time is wall time less the translation's own wall time: never negative, never clamped
+    assert (df["build_seconds"] > 0).all()
     assert (df["solve_seconds"] >= 0).all() and df["solve_seconds"].sum() > 0
     assert set(df["status"]) == {"optimal"} and df["trace_ok"].all() and df["plan_ok"].all()
     assert list(df["case"]) == ["quad-N5"] * 2 + ["quad-N6"] * 2 + ["until"] * 2
@@ -233,3 +237,98 @@ def test_jobs_run_in_processes_and_are_recorded(tmp_path):
     df = read(out)
     assert len(rows) == len(df) == 2 and (df["jobs"] == 2).all()
     assert set(df["status"]) <= {"optimal", "infeasible"} and df["trace_ok"].all()
+
+
+TWO_SOLVERS = f'''
+name = "two"
+solvers = ["scip", "cvxpy:SCIP"]
+encodings = ["direct", "direct-tight"]
+time_limit = 60.0
+
+[[cases]]
+scenario = "{DATA / 'quad.toml'}"
+formula = "F R4"
+horizons = [5, 6]
+'''
+
+
+def _keys(df):
+    return sorted(tuple(str(v) for v in k) for k in df[["case", "encoding", "solver"]].itertuples(index=False))
+
+
+def test_resume_after_kill_9_on_a_two_solver_suite_loses_and_duplicates_nothing(tmp_path):
+    """A suite of 2 horizons x 2 encodings x 2 solvers, killed with SIGKILL after some rows
+    landed, then a half-written line appended (a kill in the middle of a write), then resumed:
+    every run is in the table exactly once, and runs whose sibling with the other solver had
+    finished are not skipped."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    suite = tmp_path / "two.toml"
+    suite.write_text(TWO_SOLVERS)
+    out = tmp_path / "two.csv"
+    cmd = [sys.executable, "-m", "footstep_ltl.cli", "bench", str(suite), "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if out.exists() and out.read_bytes().count(b"\n") >= 3:  # header and two rows
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    first = read(out)
+    assert 2 <= len(first) < 8, len(first)
+    with open(out, "ab") as fh:  # a row cut short by the kill
+        fh.write(b"two,quad-N6,0,half-written")
+    assert main(["bench", str(suite), "--out", str(out), "--resume", "--quiet"]) == 0
+    df = read(out)
+    assert len(df) == 8 and not df.duplicated(["case", "encoding", "solver"]).any()
+    expected = sorted((c, e, s) for c in ("quad-N5", "quad-N6") for e in ("direct", "direct-tight")
+                      for s in ("scip", "cvxpy:SCIP"))
+    assert _keys(df) == expected
+    assert _keys(first) == sorted(set(_keys(first)))  # the first rows kept as they were
+    assert set(map(tuple, first[["case", "encoding", "solver", "objective"]].astype(str).values)) <= \
+        set(map(tuple, df[["case", "encoding", "solver", "objective"]].astype(str).values))
+
+
+def test_a_new_column_keeps_the_old_rows_text(tmp_path):
+    """Regression: the header rewrite read the old rows with pandas and wrote them back re-typed
+    (formula "false" became "False", a seed of 1 became 1.0), so --resume no longer knew them."""
+    import csv
+    from footstep_ltl.bench.table import CsvAppender
+    out = tmp_path / "t.csv"
+    t = CsvAppender(out)
+    t.append({"suite": "s", "formula": "false", "seed": 1, "nodes": None})
+    t.append({"suite": "s", "formula": "true", "seed": None, "nodes": 5, "extra": "x"})
+    rows = list(csv.DictReader(open(out, newline="")))
+    assert [(r["formula"], r["seed"], r["nodes"], r["extra"]) for r in rows] == \
+        [("false", "1", "", ""), ("true", "", "5", "x")]
+
+
+def test_pattern_families_map_their_propositions_onto_the_regions():
+    dac = cross_mod.pattern_formulas("dac", ["R1", "R2", "R3"])
+    assert len(dac) == 55 and dac[1] == "(F R1) -> ((!R2) U R1)"
+    # p0..p5 onto three regions: p_i is region i mod 3, the same formulas every time
+    assert dac == cross_mod.pattern_formulas("dac", ["R1", "R2", "R3"])
+    assert "R4" not in " ".join(dac)
+    assert {f: len(cross_mod.pattern_formulas(f, ["A1", "A2"])) for f in ("eh", "sb", "p")} == \
+        {"eh": 12, "sb": 27, "p": 20}
+
+
+def test_cross_from_a_formula_file_with_jobs_and_resume(tmp_path, capsys):
+    formulas = tmp_path / "f.txt"
+    formulas.write_text("# two formulas\nF R4\n\nG !R4\n")
+    out = tmp_path / "x.csv"
+    argv = ["cross", str(DATA / "quad.toml"), "--formulas", str(formulas), "--horizon", "5",
+            "--encodings", "direct,product", "--jobs", "2", "--out", str(out), "--quiet"]
+    assert main(argv) == 0
+    assert "2 formulas x 2 encodings" in capsys.readouterr().out
+    assert main(argv + ["--resume"]) == 0  # nothing left to run, the counts from the table
+    assert "2 satisfiable, 0 unsatisfiable" in capsys.readouterr().out
+    df = read(out)
+    assert len(df) == 4 and set(df["formula"]) == {"F R4", "G !R4"}
+    (entry,) = cross_mod.summary(out)  # judged again from the table alone
+    assert (entry["entry"], entry["formulas"], entry["runs"], entry["satisfiable"], entry["disagree"]) == \
+        ("quad", 2, 4, 2, 0)

@@ -22,8 +22,8 @@ ALLOWED = {
     "bench": {"core", "encodings", "automata", "solvers", "api", "bench"},
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
-CORE = {"errors", "registry", "timelimit", "formula", "patterns", "scenario", "status", "anytime"}
-API = {"api", "verify", "warmstart"}
+CORE = {"errors", "registry", "timelimit", "formula", "patterns", "scenario", "status", "anytime", "inputs"}
+API = {"api", "verify", "warmstart", "polish"}
 TOP = {"cli", "dataframes"}
 
 
