@@ -163,7 +163,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     if res.values is not None:
         poses, trace, feet = extract_plan(inst.fm, res.values)
         chk = verify(scenario, inst.formula, poses, trace, res.objective, feet, semantics,
-                     translate_time_limit)
+                     translate_time_limit, optimal=res.status == Status.OPTIMAL)
         row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
                    footsteps=[list(p) for p in poses], objective_check=chk["objective_check"])
         if not chk["plan_ok"]:
@@ -196,7 +196,7 @@ def first_verified(inst: Instance, semantics: str, incumbents) -> tuple | None:
     (time, objective), or None."""
     for t, z, values in incumbents:
         poses, trace, feet = extract_plan(inst.fm, values)
-        if verify(inst.scenario, inst.formula, poses, trace, z, feet, semantics)["plan_ok"]:
+        if verify(inst.scenario, inst.formula, poses, trace, z, feet, semantics, optimal=False)["plan_ok"]:
             return t, z
     return None
 

@@ -180,12 +180,21 @@ def _spot_accepts_now(text, w, letters, semantics) -> bool:
 
 
 def verify(scenario, formula, poses, trace, objective_value, feet=None, semantics="ltlf",
-           translate_time_limit: float | None = 60.0) -> dict:
-    """All checks of a reported plan: {'plan_ok', 'trace_ok', 'errors', 'objective_check'}."""
+           translate_time_limit: float | None = 60.0, optimal: bool = True) -> dict:
+    """All checks of a reported plan: {'plan_ok', 'trace_ok', 'errors', 'objective_check'}.
+
+    The reported objective is the sum of the model's epigraph variables, t >= each cost term.
+    At a proven optimum every t is tight, so the reported value must equal the cost recomputed
+    from the footsteps; for any other plan (an incumbent at a time limit, a heuristic's plan)
+    the t may hold slack, and the reported value need only be at least the recomputed cost."""
     errors = check_geometry(scenario, poses, trace, feet)
     recomputed = objective(scenario, poses)
-    if objective_value is not None and abs(recomputed - objective_value) > OBJ_RTOL * max(1.0, abs(recomputed)):
-        errors.append(f"objective {objective_value:.6f} differs from the recomputed {recomputed:.6f}")
+    if objective_value is not None:
+        tol = OBJ_RTOL * max(1.0, abs(recomputed))
+        if recomputed > objective_value + tol:
+            errors.append(f"objective {objective_value:.6f} is below the recomputed {recomputed:.6f}")
+        elif optimal and objective_value > recomputed + tol:
+            errors.append(f"objective {objective_value:.6f} differs from the recomputed {recomputed:.6f}")
     trace_ok = False
     if trace is not None:
         trace_ok, terr = check_trace(formula, trace, scenario.region_names, feet, semantics,

@@ -32,9 +32,14 @@ def test_checker_accepts_the_solver_plan_and_rejects_tampering(quad):
     bad[2] = (bad[2][0], bad[2][1], bad[2][2] + 0.5)
     assert any("turn" in e for e in check_geometry(quad, bad, row["trace"]))
 
-    # a wrong objective
+    # a wrong objective: above the plan's cost is wrong for an optimum, and allowed (epigraph
+    # slack) for a plan that is not proven optimal; below its cost is wrong for any plan
     res = verify(quad, f, poses, row["trace"], row["objective"] + 0.01)
-    assert not res["plan_ok"] and any("objective" in e for e in res["errors"])
+    assert not res["plan_ok"] and any("differs" in e for e in res["errors"])
+    assert verify(quad, f, poses, row["trace"], row["objective"] + 0.01, optimal=False)["plan_ok"]
+    for optimal in (True, False):
+        res = verify(quad, f, poses, row["trace"], row["objective"] - 0.01, optimal=optimal)
+        assert not res["plan_ok"] and any("below the recomputed" in e for e in res["errors"])
 
     # a trace that violates the formula (R3 before R2): both checkers reject it
     trace = list(row["trace"])
