@@ -81,8 +81,12 @@ def polish(scenario, formulation: str, model, values, trace, feet) -> dict:
     poses = [(fm.x[k].value(x), fm.y[k].value(x), fm.theta[k].value(x)) for k in range(fm.N)]
     errors = check_geometry(scenario, poses, trace, feet, tol=POLISH_TOL)
     cost = objective(scenario, poses)
-    if abs(cost - value) > POLISH_OBJ_RTOL * max(1.0, abs(cost)):
-        errors.append(f"recomputed cost {cost:.10g} differs from {POLISH_SOLVER}'s {value:.10g}")
+    # the conic value sums the epigraph variables t >= each cost term: an "inaccurate" point
+    # may leave slack in them (value above the cost), which says nothing against the verified
+    # plan, whose recomputed cost is what is reported; a cost above the value would mean the
+    # model and the recomputation disagree
+    if cost > value + POLISH_OBJ_RTOL * max(1.0, abs(cost)):
+        errors.append(f"recomputed cost {cost:.10g} is above {POLISH_SOLVER}'s {value:.10g}")
     out.update(objective_polished=cost, polish_ok=not errors, polish_message="; ".join(errors),
                footsteps_polished=[list(p) for p in poses], polish_cached=False)
     if len(_CACHE) > 256:

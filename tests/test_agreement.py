@@ -136,3 +136,18 @@ def test_the_harness_records_settings_it_could_not_apply(quad):
               scenario_data=quad.with_(horizon=5).to_dict(), settings={"limits/gap": 1e-6}, relaxation=False)
     row = execute(run)
     assert row["settings_applied"] is False and row["status"] == "optimal"
+
+
+def test_epigraph_slack_in_the_polish_is_not_an_error_but_a_cost_above_it_is(quad, monkeypatch):
+    """An 'inaccurate' conic point may hold slack in the epigraph variables (its value above
+    the plan's recomputed cost): the verified plan and its recomputed cost stand. A recomputed
+    cost above the conic value would mean the model and the recomputation disagree."""
+    from footstep_ltl import polish as pm
+    real = pm._solve_fixed
+    for shift, ok in ((1e-5, True), (-1e-5, False)):
+        pm._CACHE.clear()
+        monkeypatch.setattr(pm, "_solve_fixed", lambda m, s=shift: (lambda r: (r[0], r[1], r[2] + s, r[3]))(real(m)))
+        row = api.solve(quad.with_(formula="F R4", horizon=5), "direct")
+        assert row["polish_ok"] is ok, row["polish_message"]
+        assert ok or "is above" in row["polish_message"]
+    pm._CACHE.clear()
