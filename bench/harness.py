@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 import sys
 import tomllib
+import traceback
 
 from .. import api
 from .. import solvers
@@ -19,6 +20,7 @@ from ..encodings.footstep import DEFAULT_FORMULATION
 from ..errors import InputError
 from ..inputs import read_text_input
 from ..scenario import from_dict, load
+from ..status import Status
 from .generators import GENERATORS
 from .generators.base import as_list
 from . import schema
@@ -232,6 +234,20 @@ def _with_mission(sc, case: dict, where: str):
         raise InputError(f"{where}: {exc}") from None
 
 
+def _crashed(sc, run: Run, exc: Exception) -> dict:
+    """The row of a run whose solve raised: status error, the exception and where it was
+    raised in the message, nothing else claimed. The sweep goes on; the table and the exit
+    code (an error row disagrees) show it."""
+    frame = traceback.extract_tb(exc.__traceback__)[-1]
+    where = f"{Path(frame.filename).name}:{frame.lineno}"
+    return {"scenario": sc.name, "formula": sc.formula, "mission": sc.mission_label,
+            "horizon": sc.horizon, "encoding": run.encoding, "formulation": run.formulation,
+            "solver": run.solver, "semantics": run.semantics, "warm_start": run.warm_start,
+            "solver_seed": run.solver_seed, "status": Status.ERROR, "objective": None,
+            "dual_bound": None, "gap": None, "trace": None, "trace_ok": False, "footsteps": None,
+            "message": f"internal error at {where}: {type(exc).__name__}: {exc}"[:500]}
+
+
 def execute(run: Run) -> dict:
     """One run: solve and verify; returns the table row. Top-level so processes and Dask
     workers can call it."""
@@ -241,9 +257,12 @@ def execute(run: Run) -> dict:
     applied = True
     if settings and not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
         settings, applied = None, False  # SCIP parameters mean nothing to this backend: recorded
-    row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
-                    settings=settings, floor=run.floor, semantics=run.semantics,
-                    warm_start=run.warm_start, seed=run.solver_seed, relaxation=run.relaxation)
+    try:
+        row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
+                        settings=settings, floor=run.floor, semantics=run.semantics,
+                        warm_start=run.warm_start, seed=run.solver_seed, relaxation=run.relaxation)
+    except Exception as exc:  # noqa: BLE001 - one run's failure must not end a sweep
+        row = _crashed(sc, run, exc)
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat}
     meta.update(machine())
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,

@@ -100,6 +100,9 @@ def check_geometry(scenario, poses, trace, feet=None, tol: float = None) -> list
             errors.append(f"footstep {k + 1}: turn {poses[k][2] - poses[k - 1][2]:.4f} exceeds {sc.max_turn:.4f}")
     for k in range(2, len(poses)):
         x0, y0, th0 = poses[k - 1]
+        # a theta beyond its range is reported above; within the tolerance (a solver may put
+        # theta at pi + 1e-8) the rotation is that of the range's end
+        th0 = min(max(th0, THETA_RANGE[0]), THETA_RANGE[1])
         c, s = _pwl(_COS, th0), _pwl(_SIN, th0)
         circles = [(sc.offsets, sc.radii, "reachability")]
         stride = sc.region(trace[k]).stride

@@ -332,3 +332,34 @@ def test_cross_from_a_formula_file_with_jobs_and_resume(tmp_path, capsys):
     (entry,) = cross_mod.summary(out)  # judged again from the table alone
     assert (entry["entry"], entry["formulas"], entry["runs"], entry["satisfiable"], entry["disagree"]) == \
         ("quad", 2, 4, 2, 0)
+
+
+def test_a_run_that_raises_is_an_error_row_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    """One run's exception (a bug) ends neither the sweep nor loses the other runs: it is a row
+    with status error naming the exception and where it was raised."""
+    from footstep_ltl import api as api_mod
+    suite = tmp_path / "s.toml"
+    suite.write_text(f'''
+name = "s"
+encodings = ["direct", "product"]
+[[cases]]
+scenario = "{DATA / 'quad.toml'}"
+formula = "F R4"
+horizon = 5
+''')
+    runs = harness.load_suite(str(suite)).runs
+    real = api_mod.solve
+
+    def flaky(sc, encoding, *a, **k):
+        if encoding == "direct":
+            raise ValueError("theta 3.14159266 outside [-pi, pi]")
+        return real(sc, encoding, *a, **k)
+    monkeypatch.setattr(api_mod, "solve", flaky)
+    out = tmp_path / "t.csv"
+    rows = harness.run_runs(runs, out, quiet=True)
+    by = {r["encoding"]: r for r in rows}
+    assert by["direct"]["status"] == "error"
+    assert "ValueError" in by["direct"]["message"] and "test_harness.py" in by["direct"]["message"]
+    assert by["product"]["status"] == "optimal"
+    assert harness.group_agreement(rows)  # an error row is a disagreement: the exit code says so
+    assert len(read(out)) == 2

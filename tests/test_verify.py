@@ -53,3 +53,16 @@ def test_checker_accepts_the_solver_plan_and_rejects_tampering(quad):
     bad = copy.deepcopy(poses)
     bad[0] = (bad[0][0] + 0.01, bad[0][1], bad[0][2])
     assert any("fixed start" in e for e in check_geometry(quad, bad, row["trace"]))
+
+
+def test_theta_at_its_range_end_within_the_tolerance_is_checked_not_crashed(quad):
+    """A solver may return theta = pi + 8e-9 (inside its feasibility tolerance): the plan is
+    checked with the rotation at pi; a theta far out of range is an error, not an exception."""
+    row = _plan(quad)
+    poses = [tuple(p) for p in row["footsteps"]]
+    import math
+    for th, ok in ((math.pi + 8.4e-9, True), (math.pi + 0.5, False), (-math.pi / 2 - 0.5, False)):
+        bad = [poses[0], poses[1]] + [(x, y, th) for x, y, _ in poses[2:3]] + poses[3:]
+        errs = check_geometry(quad, bad, row["trace"])
+        assert ok or any("outside [" in e for e in errs)
+        assert not any("outside [" in e for e in errs) if ok else True
