@@ -286,7 +286,10 @@ def check_cluster(address: str) -> None:
     import re
     if not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s/:]+(:\d{1,5})?|[^\s/:]+:\d{1,5}", address):
         raise InputError(f"{address!r} is not a scheduler address (tcp://HOST:PORT)", "cluster")
-    from dask.distributed import Client
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise InputError("needs Dask distributed: pip install 'footstep-ltl[cluster]'", "cluster") from None
     try:
         with Client(address, timeout=CLUSTER_TIMEOUT):
             pass
