@@ -59,6 +59,9 @@ def parse_formulation(text: str) -> tuple[str, frozenset[str]]:
     bad = [lv for lv in levers if lv not in LEVERS]
     if bad or (levers and base != "tight"):
         raise ValueError(f"unknown formulation {text!r}: levers {LEVERS.choices()} apply to tight")
+    twice = sorted({lv for lv in levers if levers.count(lv) > 1})
+    if twice:  # the same model under two names would split one configuration in the tables
+        raise ValueError(f"formulation {text!r} names {', '.join(twice)} twice")
     return base, frozenset(levers)
 
 

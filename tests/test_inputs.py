@@ -291,3 +291,10 @@ def test_a_solve_passes_its_time_limit_to_spot(monkeypatch, quad):
 def test_errors_are_one_line_even_for_huge_inputs(capsys, tmp_path):
     line = refused(capsys, tmp_path, "solve", QUAD, "--formula", "R9 & " * 1500 + "R1", names="--formula")
     assert len(line) < 600 and not re.search(r"\n", line)
+
+
+@pytest.mark.parametrize("form", ["tight+sector+sector", "tight+theta+mc+theta", "paper+sector",
+                                  "tight+", "tight+Sector"])
+def test_formulations_that_name_a_lever_twice_or_wrongly_are_refused(capsys, tmp_path, form):
+    line = refused(capsys, tmp_path, "solve", QUAD, "--formulation", form)
+    assert form in line
