@@ -52,6 +52,7 @@ nav:
       - reference/dataframes.md
       - reference/api.md
       - reference/agreement.md
+      - reference/tolerances.md
       - reference/scenario.md
       - reference/formula.md
       - reference/patterns.md

@@ -43,7 +43,7 @@ MUTANTS = {m.name: m for m in (
             ("automata/product.py", "(k + 1 < N - 1 or aut.final_ok(t, a))", "True"),
             ("automata/product.py", "(k < N - 1 or aut.final_ok(t, a))", "True"))),
     Mutant("prune-half", "prune with half the longest stride (regions in reach pruned)",
-           (("encodings/levers/prune.py", "> (k - 1) * self.stride + 1e-9", "> (k - 1) * self.stride / 2 + 1e-9"),)),
+           (("encodings/levers/prune.py", "> (k - 1) * self.stride + ROUNDING_EPS", "> (k - 1) * self.stride / 2 + ROUNDING_EPS"),)),
     Mutant("theta-tenth", "theta's upper range cut to a tenth of what the turning rows allow",
            (("encodings/levers/theta.py", "min(hi, t1 + (k - 1) * sc.max_turn)", "min(hi, t1 + (k - 1) * sc.max_turn / 10)"),)),
 )}

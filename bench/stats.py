@@ -38,6 +38,7 @@ import pandas as pd
 
 from .. import anytime
 from ..status import Status
+from ..tolerances import TIE_EPS
 
 TIME_SHIFT = 1.0
 NODE_SHIFT = 100.0
@@ -195,7 +196,7 @@ def pairwise(rn: pd.DataFrame) -> pd.DataFrame:
         logs = np.log(d + TIME_SHIFT).groupby(level="case", sort=False).mean()
         la, lb = logs[a].to_numpy(), logs[b].to_numpy()
         diff = la - lb
-        nonzero = int(np.sum(np.abs(diff) > 1e-12))
+        nonzero = int(np.sum(np.abs(diff) > TIE_EPS))
         p = math.nan
         if nonzero:
             p = float(wilcoxon(diff, zero_method="wilcox", alternative="two-sided").pvalue)

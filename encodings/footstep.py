@@ -46,8 +46,9 @@ import math
 
 from .geometry import (COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE, circle_offsets, foot, pwl,
                        pwl_range)
-from .levers import LEVERS
+from .levers import LEVERS, in_order
 from .model import Expr, Model, sum_exprs
+from ..tolerances import ROUNDING_EPS, SEGMENT_TOL
 
 PAPER_M = 1000.0
 PAPER_LB = -5.0
@@ -55,9 +56,6 @@ PAPER_LB = -5.0
 FORMULATIONS = ("tight", "paper")
 #: the default: tight with every exact lever; fastest in the perf suite (results/perf.csv,
 #: README "Performance"), same optimum as ``paper`` on every test instance
-#: a sin/cos segment counts as meeting theta's range when it comes this close to it (the
-#: warm start picks a theta's segment with the same tolerance, so it never picks one fixed to 0)
-SEGMENT_TOL = 1e-9
 DEFAULT_FORMULATION = "tight+theta+prune+adj+mc+sector"
 
 
@@ -93,7 +91,7 @@ class FootstepModel:
     #: contact ordering: LL[k], RL[k] for k >= 2 (None with the fixed alternation)
     LL: list | None = None
     RL: list | None = None
-    #: the levers of the formulation, one instance each, in registry order
+    #: the levers of the formulation, one instance each, in the order their hooks run (``Lever.order``)
     levers: list = field(default_factory=list)
     #: epigraph variable of each squared cost term, by term name ("goal[d]", "step[k,d]");
     #: tight only (paper has one epigraph for the whole cost)
@@ -162,7 +160,7 @@ class FootstepModel:
     def implies_le(self, z: Expr, expr: Expr, name: str) -> None:
         """Row for ``z = 1 => expr <= 0``:  expr <= M (1 - z); dropped when it never binds."""
         M = self.implication_M(expr)
-        if self.formulation == "tight" and M <= 1e-9:
+        if self.formulation == "tight" and M <= ROUNDING_EPS:
             return
         if not math.isfinite(M):
             raise ValueError(f"unbounded big-M for row {name}")
@@ -245,7 +243,7 @@ def _region_rows(fm: FootstepModel, r, k: int) -> None:
         fm.fix_zero(h)  # r is out of reach at footstep k
         return
     if fm.tight and k in fm.fixed:
-        if not r.contains(fm.fixed[k][0], fm.fixed[k][1], tol=1e-9):
+        if not r.contains(fm.fixed[k][0], fm.fixed[k][1], tol=ROUNDING_EPS):
             fm.fix_zero(h)
         return  # a fixed footstep inside r satisfies r's rows whatever H is
     for i, (a, b) in enumerate(zip(r.A, r.b)):
@@ -404,7 +402,7 @@ def build(scenario, formulation: str = DEFAULT_FORMULATION) -> FootstepModel:
     """The footstep model of ``scenario`` in the given formulation (see module docstring):
     each step in turn, and after each step the rows of the levers placed there."""
     base, names = parse_formulation(formulation)
-    fm = FootstepModel(scenario, base, Model(), levers=[cls() for n, cls in LEVERS.items() if n in names])
+    fm = FootstepModel(scenario, base, Model(), levers=[cls() for cls in in_order(names)])
     if fm.fixed_heading:  # no heading to narrow, no segments to tie: these levers do nothing
         fm.model.info["levers_skipped"] = [lv.name for lv in fm.levers if lv.needs_heading]
         fm.levers = [lv for lv in fm.levers if not lv.needs_heading]

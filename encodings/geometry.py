@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from ..tolerances import GEOMETRY_EPS, ROUNDING_EPS
+
 #: theta range of the scripts (rows theta <= pi and -theta <= pi/2 in every region)
 THETA_RANGE = (-math.pi / 2, math.pi)
 
@@ -42,7 +44,7 @@ def _lens_max_norm(c1, r1, c2, r2) -> float:
     for (ca, ra), (cb, rb) in (((c1, r1), (c2, r2)), ((c2, r2), (c1, r1))):
         n = math.hypot(*ca)
         far = (ca[0] + ra * ca[0] / n, ca[1] + ra * ca[1] / n) if n > 0 else (ca[0] + ra, ca[1])
-        if math.hypot(far[0] - cb[0], far[1] - cb[1]) <= rb + 1e-12:
+        if math.hypot(far[0] - cb[0], far[1] - cb[1]) <= rb + GEOMETRY_EPS:
             cands.append(math.hypot(*far))
     dx, dy = c2[0] - c1[0], c2[1] - c1[1]
     d = math.hypot(dx, dy)
@@ -87,7 +89,7 @@ def max_stride(scenario, samples: int = 2000) -> float:
                                     (nu * offs[b][0], nu * offs[b][1]), radii[b])
                      for a in range(len(offs)) for b in range(a + 1, len(offs))])
         best = max(best, bound)
-    return best + step * pmax + 1e-9
+    return best + step * pmax + ROUNDING_EPS
 
 
 def distance_to_region(region, x: float, y: float) -> float:
@@ -107,7 +109,7 @@ def distance_to_region(region, x: float, y: float) -> float:
 def pwl(segments, theta: float) -> float:
     """Value of the (continuous) piecewise-linear approximation at theta."""
     for lo, hi, g, h in segments:
-        if lo - 1e-12 <= theta <= hi + 1e-12:
+        if lo - GEOMETRY_EPS <= theta <= hi + GEOMETRY_EPS:
             return g * theta + h
     raise ValueError(f"theta {theta} outside the piecewise-linear range")
 
@@ -145,13 +147,13 @@ class Sector:
 
 
 def _segment_of(segments, theta: float) -> int:
-    return next(l for l, (lo, hi, _, _) in enumerate(segments) if lo - 1e-12 <= theta <= hi + 1e-12)
+    return next(l for l, (lo, hi, _, _) in enumerate(segments) if lo - GEOMETRY_EPS <= theta <= hi + GEOMETRY_EPS)
 
 
 def sectors(lo: float, hi: float) -> list[Sector]:
     """The sectors covering [lo, hi]: cut at every sin and cos breakpoint inside it."""
     cuts = sorted({b for segs in (SIN_SEGMENTS, COS_SEGMENTS) for seg in segs for b in seg[:2]
-                   if lo + 1e-9 < b < hi - 1e-9})
+                   if lo + ROUNDING_EPS < b < hi - ROUNDING_EPS})
     pts = [lo] + cuts + [hi]
     out = []
     for a, b in zip(pts[:-1], pts[1:]):

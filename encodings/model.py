@@ -11,10 +11,9 @@ from dataclasses import dataclass, field
 import math
 from typing import Iterable, Mapping
 
+from ..tolerances import FIX_TOL, ROUNDING_EPS
+
 INF = math.inf
-#: how far a value may lie from a bound, or a binary from 0 or 1, and still be rounded onto it
-#: (the integrality tolerance used everywhere a solution's binaries are read)
-FIX_TOL = 1e-6
 
 
 class Expr:
@@ -154,7 +153,7 @@ class Model:
         """``lo <= expr <= hi``; a row over constants only is checked here, not emitted."""
         if expr.is_constant():
             v = expr.const
-            if v < lo - 1e-9 or v > hi + 1e-9:
+            if v < lo - ROUNDING_EPS or v > hi + ROUNDING_EPS:
                 # A contradiction among constants: keep it as an explicitly infeasible row so
                 # the solver (not the encoder) reports infeasibility.
                 self.rows.append(LinearRow(Expr(), lo - v, hi - v, name or "contradiction"))

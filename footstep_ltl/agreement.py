@@ -32,15 +32,8 @@ import math
 
 from .encodings.footstep import DEFAULT_FORMULATION
 from .status import DEFAULT_SOLVER, Status
+from .tolerances import ALLOWANCE_CAP, BOUND_RTOL, SAME_PLAN_RTOL
 
-#: rounding in the solvers' bounds: a lower bound may exceed a verified plan's cost by this,
-#: relative, besides the plan's own residual times its sensitivity
-BOUND_RTOL = 1e-7
-#: the largest allowance, relative to the plan's cost, under which a bound above a plan is
-#: still judged; beyond it (within the computed allowance) the pair cannot be judged
-ALLOWANCE_CAP = 1e-6
-#: two rows with the same discrete plan polish the same QCQP: their costs agree to this
-SAME_PLAN_RTOL = 1e-9
 
 AGREE, DISAGREE, CANNOT_JUDGE = "agree", "disagree", "cannot judge"
 

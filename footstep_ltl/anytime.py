@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 
+from .tolerances import INCUMBENT_RTOL
+
 #: "within 1 %" of a value: the primal gap at most this
 WITHIN = 0.01
 
@@ -20,7 +22,7 @@ def primal_gap(z: float | None, best: float) -> float:
     1 with no incumbent (or signs that differ), 0 when equal, else |best - z| / max(|best|, |z|)."""
     if z is None or not math.isfinite(z):
         return 1.0
-    if abs(best - z) <= 1e-9 * max(1.0, abs(best)):
+    if abs(best - z) <= INCUMBENT_RTOL * max(1.0, abs(best)):
         return 0.0
     if best * z < 0:
         return 1.0

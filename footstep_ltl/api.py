@@ -23,6 +23,7 @@ from .agreement import Verdict, judge, status_of
 from . import warmstart
 from .warmstart import wanted
 from .families import size as formula_size
+from .tolerances import IMPROVEMENT_EPS
 
 #: Spot's time per translation (and per trace check) when the run has no time limit
 DEFAULT_TRANSLATE_LIMIT = 60.0
@@ -245,7 +246,7 @@ def anytime_row(inst: Instance, semantics: str, res, ws=None,
     offset = ws.seconds if ws is not None else 0.0
     incumbents = ([(offset, ws.objective, ws.values)] if ws is not None and ws.values is not None else [])
     for t, z, values in res.incumbents or []:
-        if not incumbents or z < incumbents[-1][1] - 1e-12:
+        if not incumbents or z < incumbents[-1][1] - IMPROVEMENT_EPS:
             incumbents.append((t + offset, z, values))
     if not incumbents:
         return dict.fromkeys(("incumbent_trace", "improving_solutions", "first_plan_seconds",

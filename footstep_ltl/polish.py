@@ -26,30 +26,28 @@ import scipy.sparse as sp
 
 from .encodings.footstep import build as build_footstep
 from .verify import check_geometry, objective, residual
+from .tolerances import (POLISH_KTRATIO, POLISH_OBJ_RTOL, POLISH_REGULARISATION, POLISH_SCIP_FEASTOL,
+                         POLISH_SCIP_GAP, POLISH_SOLVER_TOL, POLISH_TOL)
 
 #: the conic solver that polishes (Clarabel, an interior-point solver; cvxpy depends on it
 #: too) and its settings
 POLISH_SOLVER = "CLARABEL"
-POLISH_SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
-                   "tol_ktratio": 1e-8, "max_iter": 500}
+POLISH_SETTINGS = {"tol_gap_abs": POLISH_SOLVER_TOL, "tol_gap_rel": POLISH_SOLVER_TOL,
+                   "tol_feas": POLISH_SOLVER_TOL, "tol_ktratio": POLISH_KTRATIO, "max_iter": 500}
 #: the second route, when Clarabel's point does not verify: SCIP on the same fixed QCQP (a
 #: convex problem, solved by outer approximation) at a feasibility tolerance ten times below
 #: the MIP's, so that its point verifies at POLISH_TOL
 SECOND_SOLVER = "scip"
-SECOND_SETTINGS = {"numerics/feastol": 1e-9, "limits/gap": 1e-7}
+SECOND_SETTINGS = {"numerics/feastol": POLISH_SCIP_FEASTOL, "limits/gap": POLISH_SCIP_GAP}
 #: seconds of SCIP's second route; a point it holds at the limit is verified like any other
 SECOND_TIME_LIMIT = 1.0
 #: between the two: Clarabel again with a smaller static regularisation (its default is 1e-8),
 #: which often turns an "almost solved" point into a solved one at a few milliseconds
-REGULARISED_SETTINGS = {"static_regularization_constant": 1e-10}
-#: the polished objective recomputed from the footsteps against the conic solver's value
-POLISH_OBJ_RTOL = 1e-7
+REGULARISED_SETTINGS = {"static_regularization_constant": POLISH_REGULARISATION}
 #: the conic solver's statuses whose point is taken (and then verified): Clarabel calls a
 #: point "inaccurate" when it misses the tolerances above by a little; the strict
 #: verification below, not the status, decides whether the plan is good
 POLISH_STATUSES = ("optimal", "optimal_inaccurate")
-#: geometric tolerance of the polished plan's verification (the solver's plan gets verify.TOL)
-POLISH_TOL = 1e-7
 
 
 def discrete_plan(fm, values) -> dict[int, float]:

@@ -19,6 +19,7 @@ from .errors import InputError
 from .inputs import read_text_input
 from . import formula as fl
 from . import patterns
+from .tolerances import GEOMETRY_EPS, OVERLAP_TOL, REGION_CONTAINS_TOL, WINDING_TOL
 
 #: the largest scenario file read
 MAX_SCENARIO_BYTES = 4 * 1024 * 1024
@@ -45,13 +46,13 @@ def _check_convex_simple(pts, name: str, where: str) -> None:
     for i in range(n):
         (x0, y0), (x1, y1), (x2, y2) = pts[i], pts[(i + 1) % n], pts[(i + 2) % n]
         ax, ay, bx, by = x1 - x0, y1 - y0, x2 - x1, y2 - y1
-        if math.hypot(ax, ay) < 1e-12:
+        if math.hypot(ax, ay) < GEOMETRY_EPS:
             raise InputError(f"{where}: region {name}: repeated vertex")
         cross = ax * by - ay * bx
-        if cross < -1e-12 * max(1.0, math.hypot(ax, ay) * math.hypot(bx, by)):
+        if cross < -GEOMETRY_EPS * max(1.0, math.hypot(ax, ay) * math.hypot(bx, by)):
             raise InputError(f"{where}: region {name}: polygon is not convex")
         total += math.atan2(cross, ax * bx + ay * by)
-    if abs(total - 2 * math.pi) > 1e-6:
+    if abs(total - 2 * math.pi) > WINDING_TOL:
         raise InputError(f"{where}: region {name}: polygon is not simple (its boundary winds "
                          f"{total / (2 * math.pi):.0f} times)")
 
@@ -75,7 +76,7 @@ class Region:
             raise InputError(f"{where}: region {name}: a polygon needs 3 to {MAX_VERTICES} vertices")
         area2 = sum(pts[i][0] * pts[(i + 1) % len(pts)][1] - pts[(i + 1) % len(pts)][0] * pts[i][1]
                     for i in range(len(pts)))
-        if abs(area2) < 1e-12:
+        if abs(area2) < GEOMETRY_EPS:
             raise InputError(f"{where}: region {name}: empty polygon (zero area)")
         if area2 < 0:
             pts.reverse()
@@ -87,7 +88,7 @@ class Region:
             # outward normal of edge (x0, y0) -> (x1, y1) for a counter-clockwise polygon
             nx, ny = y1 - y0, -(x1 - x0)
             norm = math.hypot(nx, ny)
-            if norm < 1e-12:
+            if norm < GEOMETRY_EPS:
                 raise InputError(f"{where}: region {name}: repeated vertex")
             A.append((nx / norm, ny / norm))
             b.append((nx * x0 + ny * y0) / norm)
@@ -100,7 +101,7 @@ class Region:
             raise InputError(f"{where}: region {name}: empty box {list(box)}")
         return Region.from_vertices(name, [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)], where)
 
-    def contains(self, x: float, y: float, tol: float = 1e-6) -> bool:
+    def contains(self, x: float, y: float, tol: float = REGION_CONTAINS_TOL) -> bool:
         return bool(np.all(self.A @ np.array([x, y]) <= self.b + tol))
 
     def bbox(self) -> tuple[float, float, float, float]:
@@ -273,7 +274,7 @@ def _pose(value, key: str, where: str, theta_range=THETA_RANGE) -> tuple[float, 
     """x, y, theta with |x|, |y| <= MAX_COORDINATE and theta in ``theta_range``."""
     x, y, th = _vec(value, 3, key, where)
     lo, hi = theta_range
-    if not lo - 1e-12 <= th <= hi + 1e-12:
+    if not lo - GEOMETRY_EPS <= th <= hi + GEOMETRY_EPS:
         raise InputError(f"{where}: {key}: theta {th:g} lies outside [{lo:.4f}, {hi:.4f}]")
     return x, y, th
 
@@ -381,8 +382,6 @@ def _regions(raw, where: str) -> tuple[Region, ...]:
     return tuple(regions)
 
 
-#: two regions whose interiors share a disc of this radius overlap (shared edges are fine)
-OVERLAP_TOL = 1e-9
 
 
 def _check_disjoint(regions, where: str) -> None:
@@ -469,7 +468,7 @@ def _check_heading(heading, left, right, where: str) -> None:
     """``heading`` is "free" or "fixed"; a fixed heading needs one start heading."""
     if heading not in HEADINGS:
         raise InputError(f"{where}: heading must be \"free\" or \"fixed\", got {str(heading)[:40]!r}")
-    if heading == "fixed" and abs(left[2] - right[2]) > 1e-12:
+    if heading == "fixed" and abs(left[2] - right[2]) > GEOMETRY_EPS:
         raise InputError(f"{where}: heading = \"fixed\" keeps the start's heading, but the start poses' "
                          f"thetas differ ({left[2]:g} and {right[2]:g})")
 

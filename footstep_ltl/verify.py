@@ -13,6 +13,7 @@ import math
 from . import formula as fl
 from .errors import TranslationTimeout
 from .timelimit import with_time_limit
+from .tolerances import SEGMENT_TOL, VERIFY_OBJ_RTOL, VERIFY_ONEHOT_TOL, VERIFY_TOL
 
 # The checker's own copy of the model's data, written from the LTL paper's tables of the
 # piecewise-linear sin and cos (as in Deits & Tedrake's planner) and not imported from the
@@ -28,7 +29,7 @@ THETA_RANGE = (-_PI / 2, _PI)   # the scripts' rows theta <= pi, -theta <= pi/2
 
 def _pwl(table, t: float) -> float:
     for lo, hi, f in table:
-        if lo - 1e-9 <= t <= hi + 1e-9:
+        if lo - SEGMENT_TOL <= t <= hi + SEGMENT_TOL:
             return f(t)
     raise ValueError(f"theta {t} outside [-pi, pi]")
 
@@ -50,8 +51,8 @@ def objective(scenario, poses) -> float:
     return goal + steps
 
 
-TOL = 1e-5          # geometric feasibility (solver tolerances are 1e-6)
-OBJ_RTOL = 1e-4     # objective recomputed vs reported (epigraph rows hold to 1e-6 each)
+TOL = VERIFY_TOL
+OBJ_RTOL = VERIFY_OBJ_RTOL
 
 
 def extract_plan(fm, values):
@@ -63,7 +64,7 @@ def extract_plan(fm, values):
     for k in range(fm.N):
         hs = {r: fm.H[r][k].value(values) for r in fm.H}
         on = [r for r, v in hs.items() if v > 0.5]
-        if len(on) != 1 or any(min(abs(v), abs(1 - v)) > 1e-4 for v in hs.values()):
+        if len(on) != 1 or any(min(abs(v), abs(1 - v)) > VERIFY_ONEHOT_TOL for v in hs.values()):
             return poses, None, fm.feet_of(values)
         trace.append(on[0])
     return poses, trace, fm.feet_of(values)

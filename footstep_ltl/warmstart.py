@@ -26,9 +26,9 @@ import math
 import time
 
 from . import solvers
-from .encodings.footstep import SEGMENT_TOL
 from .encodings.geometry import COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE
 from .solvers import Status
+from .tolerances import ROUNDING_EPS, SEGMENT_TOL
 
 PROFILES = ("relaxation", "ramp", "late", "early")
 #: SCIP settings of the restricted solves: no cutting planes (the restricted models are small
@@ -75,7 +75,7 @@ def heading_profiles(fm, relaxed_theta=None) -> dict[str, list[float]]:
     sc, N = fm.scenario, fm.N
     t1 = sc.start_right[2]
     tg = min(max(sc.goal[2], THETA_RANGE[0]), THETA_RANGE[1])
-    n = max(1, math.ceil(abs(tg - t1) / sc.max_turn - 1e-9))
+    n = max(1, math.ceil(abs(tg - t1) / sc.max_turn - ROUNDING_EPS))
     out = {}
     if relaxed_theta is not None:
         out["relaxation"] = list(relaxed_theta)

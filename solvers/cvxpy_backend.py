@@ -9,6 +9,7 @@ import scipy.sparse as sp
 
 from ..errors import InputError
 from .base import SOLVERS, Backend, SolveResult, Status
+from ..tolerances import MIP_GAP, SOLVER_FEASTOL, SOLVER_INTFEASTOL, SOLVER_QCP_CONVERGE
 
 
 def _matrix(exprs, n):
@@ -74,7 +75,6 @@ TIME_LIMIT_OPTIONS = {"SCIP": ("scip_params", "limits/time"), "CPLEX": ("cplex_p
                       "HIGHS": (None, "time_limit")}
 #: the relative MIP gap each solver is asked for (cvxpy exposes no dual bound: a reported
 #: optimum is within this gap of the best bound, so the row's gap is this tolerance)
-MIP_GAP = 1e-6
 
 
 def _licence_probe(name: str, nvars: int, nrows: int) -> str:
@@ -116,9 +116,9 @@ def _options(name: str, time_limit: float | None) -> dict:
     if name == "CPLEX":
         kwargs["cplex_params"] = dict(CPLEX_PARAMS)
     if name == "GUROBI":
-        kwargs.update(MIPGap=MIP_GAP, FeasibilityTol=1e-8, IntFeasTol=1e-9, Threads=1)
+        kwargs.update(MIPGap=MIP_GAP, FeasibilityTol=SOLVER_FEASTOL, IntFeasTol=SOLVER_INTFEASTOL, Threads=1)
     if name == "SCIP":
-        kwargs["scip_params"] = {"limits/gap": MIP_GAP, "numerics/feastol": 1e-8}
+        kwargs["scip_params"] = {"limits/gap": MIP_GAP, "numerics/feastol": SOLVER_FEASTOL}
     if time_limit is not None:
         if name not in TIME_LIMIT_OPTIONS:
             raise InputError(f"cvxpy:{name} takes no time limit here (solvers with one: "
@@ -129,10 +129,10 @@ def _options(name: str, time_limit: float | None) -> dict:
 
 
 #: tolerances close to SCIP's settings here, so anchors and SCIP can be compared
-CPLEX_PARAMS = {"mip.tolerances.mipgap": MIP_GAP, "simplex.tolerances.feasibility": 1e-8,
-                "barrier.qcpconvergetol": 1e-9,
+CPLEX_PARAMS = {"mip.tolerances.mipgap": MIP_GAP, "simplex.tolerances.feasibility": SOLVER_FEASTOL,
+                "barrier.qcpconvergetol": SOLVER_QCP_CONVERGE,
                 # the direct encoding's small m / big M is 1e-6: integrality must be finer
-                "mip.tolerances.integrality": 1e-9,
+                "mip.tolerances.integrality": SOLVER_INTFEASTOL,
                 # one thread, like SCIP, so times compare
                 "threads": 1}
 

@@ -15,6 +15,7 @@ from pyscipopt.scip import ExprCons
 from .. import anytime
 from ..errors import InputError
 from .base import SOLVERS, Backend, SolveResult, Status, relative_gap
+from ..tolerances import MIP_GAP, SOLVER_FEASTOL
 
 #: settings measured on this model: the mpec heuristic and the aggregation separator cost more
 #: than they give (with both off, the paper's until scenario, N = 13, tight formulation, went
@@ -23,17 +24,16 @@ DEFAULT_SETTINGS = {
     "heuristics/mpec/freq": -1,
     "separating/aggregation/freq": -1,
     "timing/clocktype": 1,
-    "limits/gap": 1e-6,
-    # default 1e-6 lets the plan lean on the reachability circles: objectives of the same
-    # instance then spread by ~3e-6 relative across encodings; 1e-8 brings them within 1e-7
-    "numerics/feastol": 1e-8,
+    "limits/gap": MIP_GAP,
+    # SCIP's default 1e-6 lets plans lean on the reachability circles (see tolerances)
+    "numerics/feastol": SOLVER_FEASTOL,
 }
 
 _STATUS = {"optimal": Status.OPTIMAL, "infeasible": Status.INFEASIBLE, "timelimit": Status.TIME_LIMIT,
            "gaplimit": Status.GAP_LIMIT}
 #: a gap limit reached at or below this relative gap (the default ``limits/gap``) is optimal;
 #: above it (a suite's looser ``limits/gap``) the status stays ``gap_limit``: no proof
-OPTIMAL_GAP = 1e-6
+OPTIMAL_GAP = MIP_GAP
 
 
 #: SCIP's nonlinear handler lowers the LP feasibility tolerance below 1e-10 now and then when

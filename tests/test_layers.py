@@ -26,7 +26,7 @@ ALLOWED = {
     "bench": {"core", "encodings", "automata", "solvers", "api", "bench"},
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
-CORE = {"errors", "registry", "timelimit", "formula", "patterns", "scenario", "status", "anytime", "inputs"}
+CORE = {"errors", "registry", "tolerances", "timelimit", "formula", "patterns", "scenario", "status", "anytime", "inputs"}
 API = {"api", "verify", "warmstart", "polish", "agreement", "families"}
 TOP = {"cli", "dataframes"}
 
@@ -175,3 +175,25 @@ def test_no_reference_to_notes_or_issues():
     files += sorted(suite_dir().glob("*.toml"))
     hits = [f"{p.name}: {m.group(0)}" for p in files for m in private.finditer(p.read_text())]
     assert not hits, hits
+
+
+def test_every_tolerance_is_named_in_one_place():
+    """A float literal below 1e-3 in the package is a tolerance: it belongs in
+    ``footstep_ltl.tolerances``, named and explained, not inline where it cannot be found."""
+    from footstep_ltl import tolerances
+    inline = []
+    for name, path in modules().items():
+        if name == "footstep_ltl.tolerances":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and isinstance(node.value, float) and 0 < abs(node.value) < 1e-3:
+                inline.append(f"{name}:{node.lineno}: {node.value!r}")
+    assert not inline, "tolerances written inline:\n" + "\n".join(inline)
+    named = {k: v for k, v in vars(tolerances).items() if k.isupper()}
+    assert named and all(isinstance(v, float) and 0 < v < 1e-3 for v in named.values()), named
+    # every named tolerance is documented (a #: comment above it) and used somewhere
+    text = Path(tolerances.__file__).read_text()
+    sources = "\n".join(p.read_text() for n, p in modules().items() if n != "footstep_ltl.tolerances")
+    for k in named:
+        assert re.search(rf"#:.*\n(#:.*\n)*{k} = ", text), f"{k} has no #: comment"
+        assert re.search(rf"\b{k}\b", sources), f"{k} is named but never used"

@@ -209,3 +209,17 @@ def test_status_is_typed_and_writes_its_value():
     assert [s.value for s in Status if s.limited] == ["time_limit", "gap_limit", "licence_limit"]
     assert [s.value for s in Status if s.has_plan] == ["optimal", "gap_limit"]
     assert [s.value for s in Status if not s.answered] == ["licence_limit", "infra_error"]
+
+
+def test_levers_run_in_the_order_their_classes_state():
+    """``Lever.order`` (distinct per lever) decides the order of ``fm.levers`` and so of every
+    hook: not the files' names (the registry's order) nor the formulation's spelling."""
+    from footstep_ltl.encodings.footstep import build
+    orders = [cls.order for cls in LEVERS.values()]
+    assert len(set(orders)) == len(orders), {n: c.order for n, c in LEVERS.items()}
+    sc = footstep_ltl.load("paper-until")
+    stated = [n for n, _ in sorted(LEVERS.items(), key=lambda kv: kv[1].order)]
+    assert stated[:2] == ["theta", "prune"] and stated != sorted(stated)  # not the file names' order
+    for spelling in (stated, stated[::-1], sorted(stated)):
+        fm = build(sc, "+".join(["tight"] + spelling))
+        assert [lv.name for lv in fm.levers] == stated

@@ -26,6 +26,7 @@ import math
 
 from ...errors import InputError
 from ...families import FAMILIES, WINDOW_START, family
+from ...tolerances import ROUNDING_EPS
 from .base import GENERATORS, Generator, as_list
 
 STONE = 0.45
@@ -83,7 +84,7 @@ def minimal_horizon(name: str, k: int) -> int:
         return 2 * k + 2  # each foot lands in each column 1..k, one column per stride
     c = reach(name, k)
     dist = max(0.0, c * PITCH - 0.2)  # from the right foot (x = 0.2) to column c's near edge
-    steps = math.ceil(dist / REACH - 1e-9)  # footsteps after footstep 1 to get there
+    steps = math.ceil(dist / REACH - ROUNDING_EPS)  # footsteps after footstep 1 to get there
     if name == "restricted-avoidance":
         steps += 2 * (k - 1)  # out of A1 and back in, k - 1 times
     if name not in ("u-right", "u-left", "tv-uu"):

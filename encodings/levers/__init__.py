@@ -7,8 +7,23 @@ is all it takes (``parse_formulation``, ``--formulation``'s help and the tests r
 registry). A lever must be exact: it may cut off no feasible plan and change no optimum.
 
 ``footstep.build`` makes one instance of each lever named in the formulation, puts them in
-``fm.levers`` (in registry order, whatever order the string names them in: a formulation's
-model does not depend on its spelling), and calls their hooks at named points. Every hook
+``fm.levers`` and calls their hooks at named points, always in one order, stated by each
+lever's class attribute ``order`` (increasing; distinct), whatever order the formulation string
+names them in (a formulation's model does not depend on its spelling) and whatever their file
+names. Today's levers, in that order:
+
+===== ========= =============================================================================
+order lever     why there
+===== ========= =============================================================================
+10    theta     narrows theta_k's range first: every later hook sees the narrowed range, and
+                the segments outside it are fixed to 0 before any segment row is written
+20    prune     fixes H[r, k] = 0 while the region rows are made, before any row uses H
+30    mc        writes the segment rows of the (narrowed) range, in place of the big-M rows
+40    adj       ties consecutive footsteps' segments, after the segment rows (``sincos``)
+50    sector    the sector disaggregation, after the complete base model (``cost``)
+===== ========= =============================================================================
+
+A new lever picks an ``order`` that says where it belongs (a test checks they are distinct). Every hook
 has a no-op default, so a lever overrides only what it needs:
 
 ``theta_range(fm, k, lo, hi) -> (lo, hi) | None``
@@ -43,8 +58,8 @@ list), ``S``, ``C`` (per footstep, a list over segments; complete from step ``si
 footsteps) and helpers ``implies_le``, ``quad_implies``.
 """
 from ...registry import discover
-from .base import LEVERS, Lever
+from .base import LEVERS, Lever, in_order
 
 discover(__name__, __path__)
 
-__all__ = ["LEVERS", "Lever"]
+__all__ = ["LEVERS", "Lever", "in_order"]

@@ -13,6 +13,8 @@ class Adjacency(Lever):
     S[l, a] <= S[l-1, b] + S[l, b] + S[l+1, b] for (a, b) = (k, k-1) and (k-1, k)."""
 
     name = "adj"
+
+    order = 40  # see the package docstring
     needs_heading = True
     description = ("segment adjacency: S[l, k] <= S[l-1, k-1] + S[l, k-1] + S[l+1, k-1] (and for "
                    "C, and backwards), valid when every segment is wider than max_turn")

@@ -17,6 +17,10 @@ class Lever:
     replaces_segment_rows = False
     #: the build step after which add_rows() runs (default: the last, "cost")
     rows_after = "cost"
+    #: where the lever's hooks run among the others': levers run in increasing ``order``
+    #: (distinct per lever), whatever their file names or the formulation's spelling; see
+    #: :func:`in_order` and the package docstring for the order and why
+    order = 100
     #: True when the lever concerns the heading (theta's range, the S and C segments): it is
     #: skipped under a fixed heading, where theta is a constant and there are no segments
     needs_heading = False
@@ -34,3 +38,8 @@ class Lever:
 
     def add_rows(self, fm) -> None:
         """Rows added after the build step ``rows_after``."""
+
+
+def in_order(names) -> list[type[Lever]]:
+    """The classes of the levers ``names``, in the order their hooks run (``Lever.order``)."""
+    return sorted((LEVERS[n] for n in set(names)), key=lambda cls: cls.order)

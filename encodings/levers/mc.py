@@ -13,6 +13,8 @@ class MultipleChoice(Lever):
     function (ideal), where the big-M rows it replaces are weaker."""
 
     name = "mc"
+
+    order = 30  # see the package docstring
     needs_heading = True
     description = ("piecewise sin/cos in the multiple-choice (disaggregated) form instead of big-M: "
                    "theta = sum_l theta_l, lo_l S_l <= theta_l <= hi_l S_l, s = sum_l g_l theta_l + h_l S_l")

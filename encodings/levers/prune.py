@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from ..geometry import distance_to_region, max_stride
 from .base import LEVERS, Lever
+from ...tolerances import ROUNDING_EPS
 
 
 @LEVERS.register
@@ -12,6 +13,8 @@ class Prune(Lever):
     farther than that."""
 
     name = "prune"
+
+    order = 20  # see the package docstring
     description = ("H[r, k] = 0 when region r is farther from the second fixed footstep than k - 1 "
                    "of the longest strides the circles allow (implied by reachability)")
 
@@ -22,4 +25,4 @@ class Prune(Lever):
         sc = fm.scenario
         if self.stride is None:
             self.stride = max_stride(sc)
-        return distance_to_region(region, *sc.start_right[:2]) > (k - 1) * self.stride + 1e-9
+        return distance_to_region(region, *sc.start_right[:2]) > (k - 1) * self.stride + ROUNDING_EPS

@@ -48,6 +48,8 @@ class Sectors(Lever):
     """See the module docstring."""
 
     name = "sector"
+
+    order = 50  # see the package docstring
     needs_heading = True
     description = ("reachability circles and step cost of each step split by the heading sector of "
                    "the footstep it leaves, in perspective (tangent rows); lam, theta copies per sector")

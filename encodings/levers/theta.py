@@ -10,6 +10,8 @@ class ThetaRange(Lever):
     fixed; a narrower theta range narrows the s and c bounds and fixes the segments outside it."""
 
     name = "theta"
+
+    order = 10  # see the package docstring
     needs_heading = True
     description = ("theta_k within start +- (k-1) max_turn (implied by the turning rows); s, c "
                    "bounds and segment binaries from that range")
