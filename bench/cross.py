@@ -177,7 +177,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
     model shows as a disagreement. With ``goal_seed`` every formula gets its own goal
     (:func:`random_goal`). The result's 'diversity' counts the distinct optimal traces and
     discrete plans the check compared."""
-    encodings = list(api.ENCODINGS) if encodings is None else list(encodings)
+    encodings = api.default_encodings() if encodings is None else list(encodings)
     for e in encodings:
         api.check_encoding(e)
     api.check_formulation(formulation)

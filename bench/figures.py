@@ -17,23 +17,7 @@ from ..status import Status  # noqa: E402
 from . import stats  # noqa: E402
 from .stats import with_configs  # noqa: E402
 from .table import read, read_checked  # noqa: E402
-
-WIDTH = 3.5  # inches: one IEEE column
-#: markers of the encodings, in registry order
-MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "*")
-
-plt.rcParams.update({"font.size": 7, "axes.labelsize": 7, "legend.fontsize": 6,
-                     "xtick.labelsize": 6, "ytick.labelsize": 6, "axes.titlesize": 7})
-
-
-def _marker(encoding: str, order: list[str]) -> str:
-    return MARKERS[order.index(encoding) % len(MARKERS)] if encoding in order else "."
-
-
-def _encodings(df) -> list[str]:
-    """The encodings in the order of the table (the harness runs them in registry order)."""
-    return list(dict.fromkeys(df["encoding"].astype(str)))
-
+from .figstyle import MARKERS, WIDTH, _encodings, _marker, _save  # noqa: E402,F401
 
 def _configs(df, order: list[str] | None = None) -> list[tuple[str, str]]:
     """The series of the figures: (configuration label, its encoding), in a stable order:
@@ -45,18 +29,6 @@ def _configs(df, order: list[str] | None = None) -> list[tuple[str, str]]:
     def key(c):
         return order.index(enc[c]) if enc[c] in order else len(order), seen.index(c)
     return [(c, enc[c]) for c in sorted(seen, key=key)]
-
-
-def _save(fig, out: Path, name: str) -> list[Path]:
-    paths = []
-    fig.tight_layout()
-    for ext in ("png", "pdf"):
-        p = out / f"{name}.{ext}"
-        # no creation date in the PDF: the same table draws the same files
-        fig.savefig(p, dpi=200, metadata={"CreationDate": None} if ext == "pdf" else None)
-        paths.append(p)
-    plt.close(fig)
-    return paths
 
 
 def _finish(fig, ax, out, name, xlabel, ylabel, logx=False, logy=False):
@@ -306,6 +278,10 @@ FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxat
            performance_profile, variability, anytime_plots)
 
 
+#: the figures of :data:`FIGURES` that summarise a whole table (not one per case)
+STUDY_TABLE_FIGURES = (cactus, performance_profile, variability)
+
+
 def default_reference(df) -> dict:
     """Ratios against the paper formulation when the table has several, else against direct."""
     if df["formulation"].nunique() > 1 and "paper" in set(df["formulation"]):
@@ -324,8 +300,13 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out.parent, prefix=".figures-") as tmp:
         stage = Path(tmp)
-        for fig in FIGURES:
+        from . import study
+        is_study = study.parse(df) is not None
+        # a study table has hundreds of cases: its figures are per family, not per case
+        for fig in (STUDY_TABLE_FIGURES + study.STUDY_FIGURES) if is_study else FIGURES:
             fig(df, stage)
+        if is_study:
+            (stage / "study.md").write_text(f"The encoding study, from `{table}`\n\n" + study.markdown(raw))
         (stage / "summary.md").write_text(f"Summary of `{table}` (medians over repeats and seeds)\n\n"
                                           + markdown(raw, reference or default_reference(raw))
                                           + "\n## Statistics\n\n" + statistics(raw))

@@ -124,7 +124,7 @@ def _cross_entries(data: dict, where: str) -> list[dict]:
         if len(sources) > 1:
             raise InputError(f"{at}: give one of random, patterns or formulas, not {' and '.join(sources)}")
         entry = {"random": 100, "seed": 1, "size": [5, 15], "semantics": "ltlf",
-                 "encodings": list(api.ENCODINGS), "formulation": DEFAULT_FORMULATION,
+                 "encodings": api.default_encodings(), "formulation": DEFAULT_FORMULATION,
                  "solver": solvers.DEFAULT_SOLVER, "settings": {}, "time_limit": data.get("time_limit"),
                  "reference": api.REFERENCE_FORMULATION, **c}
         if entry["reference"] == "none":
@@ -187,7 +187,7 @@ def _case_runs(suite: str, data: dict, case: dict, where: str, rounds: tuple[int
     """The runs of one [[cases]] entry, ``rounds`` = (repeats, seeds); repeats and seeds
     outermost, so configurations are measured side by side in every round."""
     reps, nseeds = rounds
-    encs = case.get("encodings", data.get("encodings", list(api.ENCODINGS)))
+    encs = case.get("encodings", data.get("encodings", api.default_encodings()))
     forms = case.get("formulations", data.get("formulations", [DEFAULT_FORMULATION]))
     for e in encs:
         api.check_encoding(e)

@@ -32,6 +32,9 @@ class Encoding:
     name = ""
     #: variable group of the encoding's own variables (counted as ``encoding_binaries``)
     group = "ltl"
+    #: in the default list of encodings of compare, cross and bench (False for a selector,
+    #: which repeats one of the others)
+    default = True
 
     def encode(self, fm, formula, **options) -> dict:  # pragma: no cover - interface
         raise NotImplementedError

@@ -55,6 +55,12 @@ class Instance:
         return self.fm.model
 
 
+def default_encodings() -> list[str]:
+    """The encodings compare, cross and bench run when none are named: every registered one
+    but the selectors (``auto``), in registry order."""
+    return [n for n, cls in ENCODINGS.items() if cls.default]
+
+
 def check_encoding(name: str) -> str:
     return ENCODINGS.check(name, "encoding")
 
@@ -89,8 +95,10 @@ def build(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     f = scenario.parsed_formula()
     t0 = time.perf_counter()
     fm = build_footstep(scenario, formulation)
+    footstep_rows = fm.model.constraints
     facts = ENCODINGS[encoding]().encode(fm, f, translate_time_limit=translate_time_limit,
                                          semantics=semantics) or {}
+    facts["encoding_constraints"] = fm.model.constraints - footstep_rows
     # the translation's wall time is inside t0..now (none on a cache hit); build time is the rest
     secs = time.perf_counter() - t0 - facts.get("translate_wall_seconds", 0.0)
     return Instance(scenario, f, encoding, formulation, fm, facts, secs)
@@ -101,6 +109,8 @@ def size_row(inst: Instance) -> dict:
     return {"binaries": m.binaries, "continuous": m.continuous, "constraints": m.constraints,
             "encoding_binaries": m.count("B", encoding_groups()),
             "encoding_continuous": m.count("C", encoding_groups()),
+            "encoding_constraints": inst.facts.get("encoding_constraints"),
+            **{k: inst.facts[k] for k in ("auto_choice", "auto_reason") if k in inst.facts},
             "automaton_states": inst.facts.get("automaton_states"),
             "automaton_transitions": inst.facts.get("automaton_transitions"),
             "translate_seconds": inst.facts.get("translate_seconds", 0.0),
@@ -340,7 +350,7 @@ def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMU
     None for none), once more with REFERENCE_ENCODING in that formulation; {'agree': bool,
     'verdict': 'agree' | 'disagree' | 'cannot judge', 'problems': [...], 'reasons': [...],
     'pairs': [...], 'formula': ..., 'mission': ..., 'rows': [...]}."""
-    encodings = list(ENCODINGS) if encodings is None else list(encodings)
+    encodings = default_encodings() if encodings is None else list(encodings)
     for e in encodings:
         check_encoding(e)
     check_warm_start(warm_start)
@@ -409,5 +419,5 @@ def reach(scenario: Scenario, region: str, within: int, minimal: bool = False,
             "first": K if verified else None, "rows": [row]}
 
 
-__all__ = ["reach", "ENCODINGS", "Instance", "build", "solve", "compare", "agree", "judge", "Verdict", "load",
+__all__ = ["reach", "ENCODINGS", "default_encodings", "Instance", "build", "solve", "compare", "agree", "judge", "Verdict", "load",
            "size_row", "Status", "status_of", "REFERENCE_FORMULATION"]

@@ -77,7 +77,7 @@ def _instance_args(p, many_encodings=False, cross=False):
     p.add_argument("--horizon", type=_int_in("--horizon", 3, MAX_HORIZON), help="N, footsteps including the two fixed")
     p.add_argument("--goal", type=_goal, help="x,y,theta")
     if many_encodings:
-        p.add_argument("--encodings", default=",".join(api.ENCODINGS), help="comma-separated encodings")
+        p.add_argument("--encodings", default=",".join(api.default_encodings()), help="comma-separated encodings")
     else:
         p.add_argument("--encoding", default="direct", help=f"one of {api.ENCODINGS.choices()}")
     _formulation_arg(p)
@@ -241,6 +241,9 @@ def cmd_compare(args) -> int:
     else:
         _header(sc, f"formulation {args.formulation}, solver {solver}")
         print_table(out["rows"])
+        for r in out["rows"]:
+            if r.get("auto_choice"):
+                print(f"{r['encoding']} chose {r['auto_choice']}: {r['auto_reason']}")
         print({"agree": "agree: yes", "disagree": "agree: NO"}.get(out["verdict"], "agree: CANNOT JUDGE"))
         for p in out["problems"] or out["reasons"]:
             print("  " + p)

@@ -43,6 +43,7 @@ from typing import Callable
 
 from .errors import InputError
 from .patterns import Mission
+from .formula import size  # noqa: F401  (the families' sizes; re-exported)
 
 #: the footstep (0-based) at which the ``window`` family's window opens
 WINDOW_START = 2
@@ -129,20 +130,6 @@ def family(name: str) -> Family:
     if name not in FAMILIES:
         raise InputError(f"unknown formula family {name!r} (choose from {', '.join(FAMILIES)})")
     return FAMILIES[name]
-
-
-def size(text: str) -> dict:
-    """Spot's size of a formula: ``spot.length`` and the number of distinct subformulas (the
-    nodes of its DAG, atoms included; Spot shares equal subformulas)."""
-    import spot
-    f = spot.formula(text)
-    seen = set()
-
-    def visit(g):
-        seen.add(g.id())
-        return False
-    f.traverse(visit)
-    return {"formula_length": spot.length(f), "formula_subformulas": len(seen)}
 
 
 def measure(names=None, ks=range(1, 9), time_limit: float = 60.0) -> list[dict]:

@@ -293,3 +293,16 @@ def to_text(f: spot.formula) -> str:
     if kind in _BINARY:
         return f"{sub(ch[0])} {_BINARY[kind]} {sub(ch[1])}"
     raise ValueError(f"unsupported operator {kind}")
+
+
+def size(text: str) -> dict:
+    """Spot's size of a formula: ``spot.length`` and the number of distinct subformulas (the
+    nodes of its DAG, atoms included; Spot shares equal subformulas)."""
+    f = spot.formula(text)
+    seen = set()
+
+    def visit(g):
+        seen.add(g.id())
+        return False
+    f.traverse(visit)
+    return {"formula_length": spot.length(f), "formula_subformulas": len(seen)}

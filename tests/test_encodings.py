@@ -104,6 +104,11 @@ def test_binary_counts_are_what_the_encodings_predict(until_small, N):
     assert sizes["direct-tight"]["encoding_continuous"] == 3 * N - 3   # no base-case variable
     assert sizes["product"]["encoding_binaries"] > 0
     assert sizes["product"]["automaton_states"] == 2
+    # the rows each encoding adds: the model's rows less those of the footstep model alone
+    from footstep_ltl.encodings.footstep import build as build_footstep
+    base = build_footstep(sc).model.constraints
+    for e in ALL:
+        assert sizes[e]["encoding_constraints"] == sizes[e]["constraints"] - base > 0, e
 
 
 def test_paper_formulation_keeps_every_row(until_small):

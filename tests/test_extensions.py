@@ -17,7 +17,7 @@ from footstep_ltl.scenario import from_dict, scenario_dir
 from footstep_ltl.verify import check_geometry, check_trace, spot_accepts
 
 DATA = Path(__file__).parent / "data"
-ALL = tuple(api.ENCODINGS)
+ALL = tuple(api.default_encodings())
 
 
 def _agree(sc, formula, semantics="ltlf", encodings=ALL):

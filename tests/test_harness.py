@@ -141,7 +141,7 @@ def test_bench_cli_and_figures_from_saved_table(tmp_path, capsys):
 def test_cross_agrees_on_random_formulas(quad):
     res = cross_mod.cross(quad.with_(horizon=5), 6, seed=11, size=(4, 10), quiet=True)
     assert res["counts"]["disagree"] == 0
-    assert len(res["rows"]) == 6 * (len(api.ENCODINGS) + 1)  # and the reference row
+    assert len(res["rows"]) == 6 * (len(api.default_encodings()) + 1)  # and the reference row
     assert {r["formulation"] for r in res["rows"]} == {api.DEFAULT_FORMULATION, api.REFERENCE_FORMULATION}
     assert res["formulas"] == cross_mod.random_formulas(quad.region_names, 6, 11, (4, 10))
 

@@ -189,4 +189,4 @@ def test_the_patterns_suite_has_every_pattern_on_both_maps_with_every_encoding()
     for prefix in ("mapA-", "stones9-"):
         mine = [r for r in runs if r.case.startswith(prefix)]
         assert {from_dict(r.scenario_data).missions[0].pattern for r in mine} == set(PATTERNS)
-        assert {r.encoding for r in mine} == set(api.ENCODINGS) and len(mine) == len(PATTERNS) * len(api.ENCODINGS)
+        assert {r.encoding for r in mine} == set(api.default_encodings()) and len(mine) == len(PATTERNS) * len(api.default_encodings())

@@ -1,0 +1,74 @@
+"""``auto``: an encoding chosen per instance, before any solve, by a rule fitted on the
+encoding study (the suite ``encoding-study``) by the harness's ``selector`` module.
+
+The rule reads what is known before solving: the formula's size (Spot's length and distinct
+subformulas), and the minimal DFA's size when Spot translates the formula within
+``PROBE_SECONDS`` (the translation is cached, so a product encoding chosen afterwards reuses
+it; its time is the row's translation time whatever is chosen)::
+
+    no automaton within PROBE_SECONDS            -> FALLBACK
+    automaton_states <= STATES_PER_SUBFORMULA
+                        x formula_subformulas     -> AUTOMATON_CHOICE
+    otherwise                                     -> FALLBACK
+
+The row says what was chosen and why (``auto_choice``, ``auto_reason``). The chosen
+encoding builds the model, so ``auto`` is exact whenever the encodings are.
+"""
+from __future__ import annotations
+
+from .. import formula as fl
+from ..encodings.base import ENCODINGS, Encoding
+from ..errors import TranslationTimeout
+from .translate import translate
+
+#: seconds of Spot's translation the rule may spend to learn the automaton's size
+PROBE_SECONDS = 2.0
+#: the automaton is small enough for a product encoding when its states are at most this many
+#: per distinct subformula of the formula
+STATES_PER_SUBFORMULA = 1.0
+#: the encoding chosen for a small automaton, and otherwise
+AUTOMATON_CHOICE = "product-relaxed"
+FALLBACK = "direct-tight"
+
+
+def choose(formula_subformulas: int, automaton_states: int | None, probe_seconds: float = PROBE_SECONDS,
+           states_per_subformula: float = STATES_PER_SUBFORMULA, automaton_choice: str = AUTOMATON_CHOICE,
+           fallback: str = FALLBACK) -> tuple[str, str]:
+    """(encoding, reason) by the rule of the module docstring; ``automaton_states`` None when
+    the translation did not finish within the probe."""
+    if automaton_states is None:
+        return fallback, f"no automaton within {probe_seconds:g} s"
+    limit = states_per_subformula * formula_subformulas
+    if automaton_states <= limit:
+        return automaton_choice, (f"{automaton_states} automaton states <= {states_per_subformula:g} x "
+                                  f"{formula_subformulas} subformulas")
+    return fallback, f"{automaton_states} automaton states > {states_per_subformula:g} x {formula_subformulas} subformulas"
+
+
+@ENCODINGS.register
+class AutoEncoding(Encoding):
+    """``auto``: the encoding :func:`choose` picks for the instance builds the model."""
+
+    name = "auto"
+    group = "ltl"
+    #: not in the default list of encodings: it repeats one of them
+    default = False
+
+    def encode(self, fm, formula, translate_time_limit=None, semantics="ltlf", **options) -> dict:
+        subformulas = fl.size(str(formula))["formula_subformulas"]
+        letters = fl.alphabet(fm.scenario.region_names, formula)
+        budget = PROBE_SECONDS if translate_time_limit is None else min(PROBE_SECONDS, translate_time_limit)
+        try:
+            aut = translate(formula, letters, time_limit=budget, semantics=semantics)
+            states, probe_secs = aut.n_states, aut.translate_seconds
+            probe_wall, cached = aut.info.get("wall_seconds", 0.0), aut.info.get("cached", False)
+        except TranslationTimeout:
+            states, probe_secs, probe_wall, cached = None, budget, budget, False
+        choice, reason = choose(subformulas, states, budget)
+        facts = ENCODINGS[choice]().encode(fm, formula, translate_time_limit=translate_time_limit,
+                                           semantics=semantics, **options) or {}
+        facts.update(auto_choice=choice, auto_reason=reason, translate_seconds=probe_secs,
+                     translate_wall_seconds=probe_wall, translation_cached=cached)
+        if states is not None:
+            facts.update(automaton_states=states)
+        return facts

@@ -1,0 +1,123 @@
+"""The ``auto`` encoding's rule, fitted and measured as algorithm selectors are.
+
+From a saved table (the encoding study's), per instance (a case) and encoding: the total time
+of a run (translation + build + solve; PAR1: a run that proved nothing counts at its time
+limit), its shifted geometric mean over the solver seeds (shift 1 s, as in
+:mod:`footstep_ltl.bench.stats`), and the instance's features known before solving (the
+formula's distinct subformulas, the minimal DFA's states and Spot's translation time, from
+the product rows).
+
+* the single best encoding (SBS): the one encoding with the least shifted geometric mean over
+  the instances;
+* the virtual best (VBS): on every instance, the fastest encoding's time;
+* a rule (:func:`footstep_ltl.automata.selector.choose` with its parameters): on every instance
+  the chosen encoding's time, plus the probe's translation when the rule translated and chose
+  an automaton-free encoding; it closes ``(SBS - rule) / (SBS - VBS)`` of the gap.
+
+:func:`fit` searches the rule's parameters on a grid and returns the best;
+``python -m footstep_ltl.bench.selector TABLE`` prints it, with SBS, VBS and the gap closed.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import sys
+
+import pandas as pd
+
+from ..automata.selector import choose
+from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
+from .study import with_total_time
+
+ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
+#: the grid of :func:`fit`
+GRID = {"probe_seconds": (0.5, 1.0, 2.0, 5.0),
+        "states_per_subformula": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 5.0, math.inf),
+        "automaton_choice": ("product", "product-relaxed"),
+        "fallback": ("direct", "direct-tight")}
+
+
+def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
+    """One row per instance: each encoding's total time (shifted geometric mean over seeds),
+    ``formula_subformulas``, ``automaton_states`` (NaN when Spot's translation did not finish)
+    and ``translate`` (its time, or the time limit); only instances every encoding ran."""
+    d = df[df["encoding"].isin(encodings)].copy()
+    if "solver_seed" not in d.columns:
+        d["solver_seed"] = 0
+    trans = d[d["encoding"].isin(["product", "product-relaxed"])].groupby("case")["translate_seconds"].max()
+    d = with_total_time(d)  # solve_seconds is now translation + build + solve
+    d["total"] = [par_time(r) for r in d.to_dict("records")]
+    wide = d.groupby(["case", "encoding"])["total"].apply(lambda s: shifted_geomean(s, TIME_SHIFT)).unstack()
+    wide = wide.dropna(subset=[e for e in encodings if e in wide.columns])
+    feats = d.groupby("case").agg(formula_subformulas=("formula_subformulas", "max"),
+                                  automaton_states=("automaton_states", "max"))
+    limits = d.groupby("case")["time_limit"].max()
+    out = wide.join(feats)
+    out["translate"] = trans.reindex(out.index)
+    # a translation that did not finish: no automaton, the product rows at their limit
+    unfinished = out["automaton_states"].isna()
+    out.loc[unfinished, "translate"] = limits.reindex(out.index)[unfinished]
+    return out
+
+
+def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
+    """(time, choice) per instance of the rule with ``params`` (those of ``choose``)."""
+    probe = params.get("probe_seconds", 2.0)
+    times, choices = [], []
+    for _, r in m.iterrows():
+        states = r["automaton_states"]
+        finished = not pd.isna(states) and float(r["translate"]) <= probe
+        enc, _ = choose(int(r["formula_subformulas"]), int(states) if finished else None, **params)
+        t = float(r[enc])
+        if enc not in ("product", "product-relaxed"):
+            t += min(probe, float(r["translate"])) if not pd.isna(r["translate"]) else 0.0
+        times.append(t)
+        choices.append(enc)
+    return pd.Series(times, index=m.index), pd.Series(choices, index=m.index)
+
+
+def measure(m: pd.DataFrame, **params) -> dict:
+    """SBS, VBS and the rule's shifted geometric means over the instances, the gap it closes."""
+    encs = [e for e in ENCODINGS if e in m.columns]
+    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
+    sbs = min(sgm, key=sgm.get)
+    vbs = shifted_geomean(m[encs].min(axis=1), TIME_SHIFT)
+    t, choice = rule_times(m, **params)
+    rule = shifted_geomean(t, TIME_SHIFT)
+    gap = sgm[sbs] - vbs
+    return {"instances": len(m), "sgm": sgm, "sbs": sbs, "sbs_time": sgm[sbs], "vbs_time": vbs,
+            "rule_time": rule, "closed": (sgm[sbs] - rule) / gap if gap > 0 else math.nan,
+            "rule_over_sbs": rule / sgm[sbs], "choices": choice.value_counts().to_dict(), "params": params}
+
+
+def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
+    """The parameters of the grid with the least shifted geometric mean over ``m``'s instances
+    (ties: the first in grid order), measured (:func:`measure`)."""
+    best = None
+    keys = list(grid)
+    for values in itertools.product(*(grid[k] for k in keys)):
+        params = dict(zip(keys, values))
+        res = measure(m, **params)
+        if best is None or res["rule_time"] < best["rule_time"]:
+            best = res
+    return best
+
+
+def main(argv=None) -> int:
+    from .table import read
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        print("usage: python -m footstep_ltl.bench.selector TABLE", file=sys.stderr)
+        return 2
+    m = matrix(read(argv[0]))
+    res = fit(m)
+    print(f"{res['instances']} instances; shifted geometric mean total time (s): "
+          + ", ".join(f"{e} {v:.3f}" for e, v in res["sgm"].items()))
+    print(f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
+          f"closes {res['closed']:.2f} of the gap ({res['rule_over_sbs']:.3f} x SBS)")
+    print(f"parameters {res['params']}; choices {res['choices']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,137 @@
+"""The encoding study's instruments: the case names it reads, the selector's rule and its
+measurement (single best, virtual best, gap closed), the ``auto`` encoding, and the study's
+figures, on tables whose answers are known."""
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+import pytest
+
+from footstep_ltl import api, load
+from footstep_ltl.automata import selector as auto
+from footstep_ltl.bench import selector, study
+from footstep_ltl.bench.stats import shifted_geomean
+
+
+def _row(case, enc, t, seed=0, status="optimal", states=None, subformulas=5, translate=0.0):
+    return {"case": case, "encoding": enc, "status": status, "solve_seconds": t, "build_seconds": 0.0,
+            "translate_seconds": translate, "time_limit": 60.0, "solver_seed": seed,
+            "formula_subformulas": subformulas, "automaton_states": states, "formulation": "tight",
+            "encoding_binaries": 3, "encoding_constraints": 7, "relaxation_gap": 0.1, "objective": 1.0,
+            "plan_ok": True, "repeat": 0}
+
+
+@pytest.mark.fast
+def test_case_names_of_the_families_generator_are_read_back():
+    df = pd.DataFrame([_row("strict-ordered-visit-k3-infeasible-free-N9", "direct", 1.0),
+                       _row("paper-until", "direct", 1.0)])
+    d = study.parse(df)
+    assert len(d) == 1
+    r = d.iloc[0]
+    assert (r["family"], r["k"], r["variant"], r["heading"]) == ("strict-ordered-visit", 3, "infeasible", "free")
+    assert study.parse(df.iloc[1:]) is None
+
+
+@pytest.mark.fast
+def test_the_rule_reads_the_automaton_against_the_formula():
+    assert auto.choose(10, None)[0] == auto.FALLBACK
+    assert "no automaton within" in auto.choose(10, None)[1]
+    assert auto.choose(10, 5, states_per_subformula=1.0)[0] == auto.AUTOMATON_CHOICE
+    assert auto.choose(10, 10, states_per_subformula=1.0)[0] == auto.AUTOMATON_CHOICE
+    assert auto.choose(10, 11, states_per_subformula=1.0)[0] == auto.FALLBACK
+    enc, why = auto.choose(4, 17, states_per_subformula=2.0, automaton_choice="product", fallback="direct")
+    assert enc == "direct" and "17 automaton states > 2 x 4" in why
+
+
+@pytest.mark.fast
+def test_single_best_virtual_best_and_the_gap_closed_are_computed_over_instances():
+    # instance a: direct 1 s, products 9 s; instance b: direct 9 s, products 1 s (small automaton)
+    rows = []
+    for enc in selector.ENCODINGS:
+        fast_on_a = enc.startswith("direct")
+        rows.append(_row("a", enc, 1.0 if fast_on_a else 9.0, states=40, subformulas=5))
+        rows.append(_row("b", enc, 9.0 if fast_on_a else 1.0, states=3, subformulas=5))
+    m = selector.matrix(pd.DataFrame(rows))
+    assert list(m.index) == ["a", "b"] and m.loc["b", "automaton_states"] == 3
+    res = selector.measure(m, probe_seconds=2.0, states_per_subformula=1.0, automaton_choice="product-relaxed",
+                           fallback="direct-tight")
+    assert res["vbs_time"] == pytest.approx(1.0)
+    assert res["sbs_time"] == pytest.approx(shifted_geomean([1.0, 9.0], 1.0))
+    assert res["rule_time"] == pytest.approx(1.0) and res["closed"] == pytest.approx(1.0)
+    assert res["choices"] == {"direct-tight": 1, "product-relaxed": 1}
+    # a rule that always picks one encoding is a single encoding: it closes none of the gap
+    for spf in (0.0, math.inf):
+        one = selector.measure(m, probe_seconds=2.0, states_per_subformula=spf, automaton_choice="product",
+                               fallback="direct")
+        assert one["rule_time"] == pytest.approx(res["sbs_time"]) and one["closed"] == pytest.approx(0.0)
+    assert selector.fit(m)["rule_time"] == pytest.approx(1.0)
+
+
+@pytest.mark.fast
+def test_a_probe_that_finds_no_automaton_costs_its_budget_and_falls_back():
+    rows = []
+    for enc in selector.ENCODINGS:  # the translation took the whole limit: products time out
+        st = "optimal" if enc.startswith("direct") else "time_limit"
+        rows.append(_row("c", enc, 3.0 if st == "optimal" else 60.0, status=st, states=None,
+                         translate=60.0 if not enc.startswith("direct") else 0.0))
+    m = selector.matrix(pd.DataFrame(rows))
+    assert math.isnan(m.loc["c", "automaton_states"]) and m.loc["c", "translate"] == 60.0
+    t, choice = selector.rule_times(m, probe_seconds=2.0, fallback="direct")
+    assert choice["c"] == "direct" and t["c"] == pytest.approx(3.0 + 2.0)
+
+
+def test_auto_builds_the_encoding_it_chose_and_says_why(tmp_path):
+    assert "auto" in api.ENCODINGS and "auto" not in api.default_encodings()
+    sc = load("paper-until").with_(horizon=6)
+    rows = {e: api.solve(sc, e, relaxation=False) for e in ("auto", "product-relaxed", "direct-tight")}
+    r = rows["auto"]
+    assert r["auto_choice"] in ("product-relaxed", "direct-tight") and r["auto_reason"]
+    chosen = rows[r["auto_choice"]]
+    assert (r["status"], r["binaries"], r["constraints"]) == (chosen["status"], chosen["binaries"], chosen["constraints"])
+    assert r["objective"] == pytest.approx(chosen["objective"], rel=1e-6)
+    assert r["automaton_states"] == 2
+
+
+def test_auto_falls_back_when_the_automaton_takes_longer_than_its_probe(monkeypatch):
+    import importlib
+    tr = importlib.import_module("footstep_ltl.automata.translate")
+    monkeypatch.setattr(auto, "PROBE_SECONDS", 0.05)
+    monkeypatch.setattr(tr, "_CACHE", {})
+    # a formula whose minimal DFA takes Spot seconds (the catalogue's strict ordered visit, 5 stones)
+    from footstep_ltl.bench.generators.families import lanes, locations
+    from footstep_ltl.families import family
+    from footstep_ltl.scenario import from_dict
+    text = family("strict-ordered-visit").formula(5, locations(5))
+    sc = from_dict(lanes(5, 12, text), "probe")
+    inst = api.build(sc, "auto")
+    assert inst.facts["auto_choice"] == auto.FALLBACK
+    assert inst.facts["auto_reason"] == "no automaton within 0.05 s"
+    assert inst.facts["translate_seconds"] == pytest.approx(0.05)
+
+
+@pytest.mark.fast
+def test_study_figures_are_drawn_from_a_table(tmp_path):
+    rows = []
+    for fam in ("visit", "sequenced-visit"):
+        for k in (1, 2, 3):
+            for head in ("fixed", "free"):
+                case = f"{fam}-k{k}-feasible-{head}-N{5 + k}"
+                for j, enc in enumerate(selector.ENCODINGS):
+                    for seed in (0, 1):
+                        r = _row(case, enc, 0.5 * k * (j + 1) + 0.1 * seed, seed=seed,
+                                 states=2 ** k if "product" in enc else None)
+                        rows.append(r)
+    df = pd.DataFrame(rows)
+    from footstep_ltl.bench.stats import with_configs
+    paths = study.growth_figures(with_configs(df), tmp_path) + study.fastest_figure(with_configs(df), tmp_path)
+    names = {p.name for p in paths}
+    assert {"study-solve-seconds.png", "study-encoding-binaries.pdf", "study-fastest.png"} <= names
+    tab = study.fastest(df)
+    assert set(tab["fastest"]) == {"direct"} and len(tab) == 2 * 3 * 2
+    # direct: 0.5k (+0.05 mean seed), direct-tight 1.0k: ratio of the shifted times
+    r = tab[(tab["family"] == "visit") & (tab["k"] == 2) & (tab["heading"] == "fixed")].iloc[0]
+    assert r["runner_up"] == "direct-tight"
+    assert r["ratio"] == pytest.approx((shifted_geomean([2.0, 2.1], 1.0) + 1) / (shifted_geomean([1.0, 1.1], 1.0) + 1))
+    fnd = study.findings(df)
+    assert set(fnd["family"]) == {"visit", "sequenced-visit"} and len(fnd) == 2 * 2 * 6
