@@ -26,9 +26,11 @@ def _encodings(df) -> list[str]:
     return list(dict.fromkeys(df["encoding"].astype(str)))
 
 
-def _save(fig, out: Path, name: str) -> list[Path]:
+def _save(fig, out: Path, name: str, layout: bool = True) -> list[Path]:
+    """``fig`` as ``out/name.png`` and ``.pdf`` (``layout``: tight, else as the caller laid it out)."""
     paths = []
-    fig.tight_layout()
+    if layout:
+        fig.tight_layout()
     for ext in ("png", "pdf"):
         p = out / f"{name}.{ext}"
         # no creation date in the PDF: the same table draws the same files

@@ -20,6 +20,7 @@ import math
 import re
 
 import matplotlib.pyplot as plt
+from matplotlib.ticker import MaxNLocator
 import numpy as np
 import pandas as pd
 
@@ -116,6 +117,7 @@ def growth_figures(df: pd.DataFrame, out) -> list:
                             ax.plot(lim["k"], lim["solve_seconds"], "x", color="gray", ms=3)
             ax.set_title(fam)
             ax.set_xlabel("k")
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
             if log:
                 ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
@@ -125,7 +127,7 @@ def growth_figures(df: pd.DataFrame, out) -> list:
                    bbox_to_anchor=(0.5, 0.0))
         fig.suptitle(f"{label} against k (solid: fixed heading, dashed: full model)", fontsize=7)
         fig.tight_layout(rect=(0, 0.06, 1, 0.97))
-        paths += _save(fig, out, f"study-{col.replace('_', '-')}")
+        paths += _save(fig, out, f"study-{col.replace('_', '-')}", layout=False)
     return paths
 
 
@@ -180,11 +182,11 @@ def fastest_figure(df: pd.DataFrame, out) -> list:
         ax.set_xticks(range(len(ks)), ks)
         ax.set_yticks(range(len(fams)), fams, fontsize=5)
         ax.set_xlabel("k")
-        ax.set_title(f"fastest encoding, {head} heading (number: runner-up / fastest)")
+        ax.set_title(f"{head} heading: fastest (runner-up / fastest)")
     handles = [plt.Rectangle((0, 0), 1, 1, color=plt.get_cmap("tab10")(i), alpha=0.55) for i in range(len(order))]
     fig.legend(handles, order, loc="lower center", ncol=len(order), fontsize=5, frameon=False)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
-    return _save(fig, out, "study-fastest")
+    return _save(fig, out, "study-fastest", layout=False)
 
 
 def findings(df: pd.DataFrame) -> pd.DataFrame:
