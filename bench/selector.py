@@ -15,13 +15,12 @@ the product rows).
   an automaton-free encoding; it closes ``(SBS - rule) / (SBS - VBS)`` of the gap.
 
 :func:`fit` searches the rule's parameters on a grid and returns the best;
-``python -m footstep_ltl.bench.selector TABLE`` prints it, with SBS, VBS and the gap closed.
+``footstep-ltl auto-fit TABLE`` prints it, with SBS, VBS and the gap closed.
 """
 from __future__ import annotations
 
 import itertools
 import math
-import sys
 
 import pandas as pd
 
@@ -42,6 +41,9 @@ def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
     ``formula_subformulas``, ``automaton_states`` (NaN when Spot's translation did not finish)
     and ``translate`` (its time, or the time limit); only instances every encoding ran."""
     d = df[df["encoding"].isin(encodings)].copy()
+    for col in ("formula_subformulas", "automaton_states", "translate_seconds", "build_seconds",
+                "solve_seconds", "time_limit"):  # a table read as text (read_checked) or as numbers
+        d[col] = pd.to_numeric(d[col], errors="coerce")
     if "solver_seed" not in d.columns:
         d["solver_seed"] = 0
     trans = d[d["encoding"].isin(["product", "product-relaxed"])].groupby("case")["translate_seconds"].max()
@@ -103,21 +105,11 @@ def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
     return best
 
 
-def main(argv=None) -> int:
-    from .table import read
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 1:
-        print("usage: python -m footstep_ltl.bench.selector TABLE", file=sys.stderr)
-        return 2
-    m = matrix(read(argv[0]))
-    res = fit(m)
-    print(f"{res['instances']} instances; shifted geometric mean total time (s): "
-          + ", ".join(f"{e} {v:.3f}" for e, v in res["sgm"].items()))
-    print(f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
-          f"closes {res['closed']:.2f} of the gap ({res['rule_over_sbs']:.3f} x SBS)")
-    print(f"parameters {res['params']}; choices {res['choices']}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+def render(res: dict) -> str:
+    """:func:`measure`'s result in three lines."""
+    return "\n".join([
+        f"{res['instances']} instances; shifted geometric mean total time (s): "
+        + ", ".join(f"{e} {v:.3f}" for e, v in res["sgm"].items()),
+        f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
+        f"closes {res['closed']:.2f} of the gap ({res['rule_over_sbs']:.3f} x SBS)",
+        f"parameters {res['params']}; choices {res['choices']}"])

@@ -344,10 +344,11 @@ REFERENCE_ENCODING = "direct"
 def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMULATION,
             solver: str = DEFAULT_SOLVER, time_limit: float | None = None, settings: dict | None = None,
             semantics: str = "ltlf", warm_start: str | bool = "auto", seed: int | None = None,
-            reference: str | None = REFERENCE_FORMULATION) -> dict:
+            reference: str | None = REFERENCE_FORMULATION, relaxation: bool = True) -> dict:
     """Solve the same instance with every encoding (default: every registered one), ``seed``
     the solver's seeds, and, with ``reference`` (a formulation other than ``formulation``;
-    None for none), once more with REFERENCE_ENCODING in that formulation; {'agree': bool,
+    None for none), once more with REFERENCE_ENCODING in that formulation (``relaxation``:
+    each row with its continuous relaxation's bound, see :func:`solve`); {'agree': bool,
     'verdict': 'agree' | 'disagree' | 'cannot judge', 'problems': [...], 'reasons': [...],
     'pairs': [...], 'formula': ..., 'mission': ..., 'rows': [...]}."""
     encodings = default_encodings() if encodings is None else list(encodings)
@@ -357,10 +358,10 @@ def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMU
     if reference is not None:
         check_formulation(reference)
     rows = [solve(scenario, e, formulation, solver, time_limit, settings, semantics=semantics,
-                  warm_start=warm_start, seed=seed) for e in encodings]
+                  warm_start=warm_start, seed=seed, relaxation=relaxation) for e in encodings]
     if reference is not None and reference != formulation:
         rows.append(solve(scenario, REFERENCE_ENCODING, reference, solver, time_limit, settings,
-                          semantics=semantics, warm_start="off", seed=seed))
+                          semantics=semantics, warm_start="off", seed=seed, relaxation=relaxation))
     v = judge(rows)
     return {"agree": v.agree, "verdict": v.verdict, "problems": v.problems, "reasons": v.reasons,
             "pairs": v.pairs, "formula": scenario.formula, "mission": scenario.mission_label, "rows": rows}

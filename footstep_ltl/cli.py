@@ -513,6 +513,16 @@ def cmd_reach(args) -> int:
     return EXIT_PROVEN
 
 
+def cmd_auto_fit(args) -> int:
+    from .bench.selector import fit, matrix, render
+    from .bench.table import read_checked
+    m = matrix(read_checked(args.table))
+    if not len(m):
+        raise InputError(f"{args.table}: no instance that every encoding ran")
+    print(render(fit(m)))
+    return 0
+
+
 def cmd_figures(args) -> int:
     from pathlib import Path
     from .bench.figures import draw_all
@@ -725,6 +735,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--reference", help="configuration the summary's ratios are taken against, "
                    "e.g. formulation=paper (default: paper formulation if present, else encoding=direct)")
     g.set_defaults(func=cmd_figures)
+
+    af = sub.add_parser("auto-fit", help="the auto encoding's rule fitted on a saved table (single best, "
+                        "virtual best, the gap the rule closes); no solver needed")
+    af.add_argument("table")
+    af.set_defaults(func=cmd_auto_fit)
 
     rp = sub.add_parser("report", help="a self-contained Markdown report of a saved table (no solver needed)")
     rp.add_argument("table")

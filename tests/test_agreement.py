@@ -19,7 +19,7 @@ def test_the_false_alarm_of_large_multipliers_is_gone():
     spread shows in the formulation without the sector lever (with it, SCIP lands on the same
     values here)."""
     sc = load("paper-until").with_(formula="R1 U (R2 & X R2)", horizon=10)
-    out = api.compare(sc, ALL, formulation="tight+theta+prune+adj+mc")
+    out = api.compare(sc, ALL, formulation="tight+theta+prune+adj+mc", reference=None, relaxation=False)
     assert out["agree"], out["problems"]
     rows = out["rows"]
     assert {r["status"] for r in rows} == {"optimal"}
@@ -41,7 +41,7 @@ def test_the_same_discrete_plan_polishes_to_the_same_cost_each_row_its_own_solve
     calls = []
     real = pm._solve_fixed
     monkeypatch.setattr(pm, "_solve_fixed", lambda m, extra=None: calls.append(1) or real(m, extra))
-    rows = api.compare(quad.with_(formula="F R4", horizon=5), ALL, reference=None)["rows"]
+    rows = api.compare(quad.with_(formula="F R4", horizon=5), ALL, reference=None, relaxation=False)["rows"]
     assert len(rows) == 4 and len(calls) >= 4 and len(calls) % 4 == 0  # each row its own solves
     assert len({r["discrete_plan"] for r in rows}) == 1
     costs = [r["objective_polished"] for r in rows]
@@ -65,7 +65,7 @@ def test_a_degenerate_plan_with_huge_multipliers_is_not_judged_beyond_its_accura
     that allowance, above the cap of 1e-6. The verdict says it cannot judge, and why; it does
     not claim agreement, nor a disagreement the numbers do not support."""
     sc = from_dict(stones(3, 5, family("eventually-sequence", 3, 1, 5)), "stones")
-    out = api.compare(sc, ("direct", "product"), reference=None)
+    out = api.compare(sc, ("direct", "product"), reference=None, relaxation=False)
     assert all(r["status"] == "optimal" and r["polish_sensitivity"] > 1000 for r in out["rows"])
     assert out["verdict"] == "cannot judge" and out["problems"] == []
     assert all("above the cap" in r for r in out["reasons"])
@@ -151,7 +151,7 @@ def test_a_correct_optimum_is_never_lost_to_its_polish():
     on the plan's QCQP and its point lies outside a reachability circle by more than 1e-7; the
     polish then takes SCIP on the same fixed QCQP, and the optimum stands in every encoding."""
     sc = load("paper-until").with_(formula="G(R2 -> X R3) & F R2", horizon=9)
-    out = api.compare(sc, ("direct", "product-relaxed"), reference=None)
+    out = api.compare(sc, ("direct", "product-relaxed"), reference=None, relaxation=False)
     assert out["verdict"] == "agree", out["problems"] + out["reasons"]
     for r in out["rows"]:
         assert r["status"] == "optimal" and r["plan_ok"], r["message"]
@@ -286,7 +286,7 @@ def test_an_inexact_polish_gives_way_to_the_more_exact_route():
     from footstep_ltl.bench.cross import random_goal
     grid = load("grid-b")
     sc = grid.with_(formula="((!(G5 | G8)) U (G G5)) M true", horizon=6, goal=random_goal(grid, 22, 87))
-    out = api.compare(sc, ("direct-tight", "product"), semantics="stutter", reference=None)
+    out = api.compare(sc, ("direct-tight", "product"), semantics="stutter", reference=None, relaxation=False)
     assert out["verdict"] == "agree", out["reasons"]
     for r in out["rows"]:
         assert r["polish_status"].startswith("clarabel:optimal_inaccurate") and r["polish_route"] != "clarabel"

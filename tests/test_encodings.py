@@ -7,8 +7,9 @@ from footstep_ltl.encodings.footstep import DEFAULT_FORMULATION, build as build_
 ALL = ("direct", "direct-tight", "product", "product-relaxed")
 
 
-def _agree(sc, formula, encodings=ALL, formulation=DEFAULT_FORMULATION):
-    out = api.compare(sc.with_(formula=formula), encodings, formulation)
+def _agree(sc, formula, encodings=ALL, formulation=DEFAULT_FORMULATION, reference=api.REFERENCE_FORMULATION):
+    out = api.compare(sc.with_(formula=formula), encodings, formulation, reference=reference,
+                      relaxation=False)  # agreement only
     assert out["agree"], out["problems"] + out["reasons"]
     return out["rows"][:len(encodings)]  # the reference row (paper formulation) was compared too
 
@@ -85,8 +86,8 @@ def test_proposition_absent_from_the_plan(quad):
 def test_formulations_agree(request, which, f):
     sc = request.getfixturevalue(which)
     p = _agree(sc, f, ("direct", "product-relaxed"), "paper")
-    for form in ("tight", DEFAULT_FORMULATION):
-        t = _agree(sc, f, ("direct", "product-relaxed"), form)
+    for form in ("tight", DEFAULT_FORMULATION):  # p holds the reference row's instance already
+        t = _agree(sc, f, ("direct", "product-relaxed"), form, reference=None)
         assert t[0]["status"] == p[0]["status"]
         if t[0]["status"] == "optimal":
             assert abs(t[0]["objective"] - p[0]["objective"]) <= 1e-6 * max(1, abs(t[0]["objective"])) \

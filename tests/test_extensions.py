@@ -21,7 +21,7 @@ ALL = tuple(api.default_encodings())
 
 
 def _agree(sc, formula, semantics="ltlf", encodings=ALL):
-    out = api.compare(sc.with_(formula=formula), encodings, semantics=semantics)
+    out = api.compare(sc.with_(formula=formula), encodings, semantics=semantics, relaxation=False)  # agreement only
     assert out["agree"], out["problems"]
     return out["rows"]
 

@@ -91,7 +91,7 @@ def test_fixed_model_is_the_full_model_with_the_heading_constrained(quad, where,
 @pytest.mark.parametrize("formula", ["F R4 & F R2", "R1 U R2", "F R3"])
 def test_encodings_agree_and_plans_verify_under_a_fixed_heading(quad, formula):
     sc = quad.with_(formula=formula, horizon=6, heading="fixed")
-    out = api.compare(sc, ALL, reference=None, warm_start="on")
+    out = api.compare(sc, ALL, reference=None, warm_start="on", relaxation=False)
     assert out["verdict"] == "agree", out["problems"] + out["reasons"]
     for r in out["rows"]:
         assert r["status"] in ("optimal", "infeasible")
@@ -105,7 +105,7 @@ def test_encodings_agree_and_plans_verify_under_a_fixed_heading(quad, formula):
 
 def test_paper_reference_agrees_under_a_fixed_heading(until_small):
     sc = until_small.with_(formula="F R2 & F R3", horizon=8, heading="fixed")
-    out = api.compare(sc, ("direct-tight", "product-relaxed"))
+    out = api.compare(sc, ("direct-tight", "product-relaxed"), relaxation=False)
     assert out["verdict"] == "agree", out["problems"] + out["reasons"]
     assert out["rows"][-1]["formulation"] == "paper" and out["rows"][-1]["status"] == "optimal"
 

@@ -4,6 +4,7 @@ figures, on tables whose answers are known."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -135,3 +136,24 @@ def test_study_figures_are_drawn_from_a_table(tmp_path):
     assert r["ratio"] == pytest.approx((shifted_geomean([2.0, 2.1], 1.0) + 1) / (shifted_geomean([1.0, 1.1], 1.0) + 1))
     fnd = study.findings(df)
     assert set(fnd["family"]) == {"visit", "sequenced-visit"} and len(fnd) == 2 * 2 * 6
+
+
+@pytest.mark.fast
+def test_auto_fit_reads_a_saved_table_and_refuses_what_is_not_one(tmp_path, capsys):
+    from footstep_ltl.cli import main
+    rows = []
+    for enc in selector.ENCODINGS:  # as the fit test above: each side wins one instance
+        fast_on_a = enc.startswith("direct")
+        rows.append(_row("a", enc, 1.0 if fast_on_a else 9.0, states=40, subformulas=5))
+        rows.append(_row("b", enc, 9.0 if fast_on_a else 17.0 if enc == "product" else 1.0, states=3,
+                         subformulas=5))
+    table = tmp_path / "t.csv"
+    pd.DataFrame(rows).to_csv(table, index=False)
+    assert main(["auto-fit", str(table)]) == 0
+    out = capsys.readouterr().out
+    assert "2 instances" in out and "VBS 1.000" in out and "closes 1.00 of the gap" in out
+    assert "'automaton_choice': 'product-relaxed'" in out  # product is slow on b: relaxed is chosen
+    for bad in (tmp_path / "missing.csv", Path(__file__)):
+        assert main(["auto-fit", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err
