@@ -44,6 +44,7 @@ nav:
   - Verification and agreement: verification.md
   - Cross-checks: cross-checks.md
   - Benchmarks: benchmarks.md
+  - The encoding study: encoding-study.md
   - Performance: performance.md
   - Extensions: extensions.md
   - Running on a cluster: cluster.md
