@@ -413,6 +413,16 @@ def check_workers(client) -> None:
 RETRIES = 2
 
 
+def stop_pool(pool) -> None:
+    """Stop a process pool at once: cancel the queued runs and end the workers' current ones
+    (their results are dropped: a run is written only when it finished)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # shutdown forgets them
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+
+
 def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | None = None,
              resume: bool = False, quiet: bool = False) -> list[dict]:
     """Execute runs, appending each finished row to ``out`` (here, in this process, whatever
@@ -457,10 +467,15 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
                     finish_future(of[fut], fut)
         elif jobs > 1:
             from concurrent.futures import ProcessPoolExecutor, as_completed as done
-            with ProcessPoolExecutor(jobs) as pool:
+            pool = ProcessPoolExecutor(jobs)
+            try:
                 futs = {pool.submit(execute, r): r for r in runs}
                 for fut in done(futs):
                     finish_future(futs[fut], fut)
+            except BaseException:  # Ctrl-C (here or in a worker): no queued run starts, none in
+                stop_pool(pool)   # flight is written, the finished rows are on disk
+                raise
+            pool.shutdown()
         else:
             for r in runs:
                 bar.set_description_str(f"{r.case} {r.encoding}")

@@ -186,6 +186,10 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
                      presolved_integers=s.getNIntVars(), presolved_constraints=s.getNConss())
         s.optimize()
     raw = s.getStatus()
+    if raw == "userinterrupt":
+        # SCIP caught the user's Ctrl-C (SIGINT) and stopped: no answer, and not a row; the
+        # interrupt goes on to the caller, as it would have without SCIP's handler
+        raise KeyboardInterrupt("SCIP was interrupted (SIGINT)")
     status = _STATUS.get(raw, Status.ERROR)
     res = SolveResult(status=status, solver="scip", solver_version=version(),
                       solve_seconds=s.getSolvingTime(), nodes=s.getNNodes(),

@@ -367,3 +367,52 @@ horizon = 5
     assert by["product"]["status"] == "optimal"
     assert harness.group_agreement(rows)  # an error row is a disagreement: the exit code says so
     assert len(read(out)) == 2
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_ctrl_c_stops_bench_and_writes_no_row_for_the_runs_it_cut(tmp_path, jobs):
+    """A real SIGINT to the whole process group, as a terminal's Ctrl-C sends it, while SCIP
+    solves: SCIP's own handler catches it, and its "userinterrupt" must neither become a row
+    (an error that --resume would then count as done) nor keep bench going."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    suite = tmp_path / "slowish.toml"
+    suite.write_text(f'''
+name = "slowish"
+encodings = ["direct", "direct-tight", "product", "product-relaxed"]
+time_limit = 60.0
+
+[[cases]]
+scenario = "{DATA / 'quad.toml'}"
+horizons = [6, 7, 8, 9, 10]
+''')
+    out = tmp_path / "t.csv"
+    argv = [sys.executable, "-m", "footstep_ltl.cli", "bench", str(suite), "--out", str(out), "--quiet",
+            "--jobs", str(jobs)]
+    bench = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
+    t0 = time.monotonic()
+    while not out.exists() or len(out.read_text().splitlines()) < 2:  # header and a first row
+        assert bench.poll() is None, bench.communicate()
+        assert time.monotonic() - t0 < 120
+        time.sleep(0.05)
+    time.sleep(0.3)  # into the next solves
+    os.killpg(bench.pid, signal.SIGINT)
+    try:
+        code = bench.wait(timeout=30)
+    finally:
+        if bench.poll() is None:
+            os.killpg(bench.pid, signal.SIGKILL)
+    assert code == 130, bench.communicate()
+    df = read(out)
+    total = len(harness.load_suite(str(suite)).runs)
+    assert 1 <= len(df) < total
+    assert set(df["status"]) <= {"optimal", "infeasible"}, df[["case", "encoding", "status", "message"]]
+    # --resume runs exactly the runs that have no row: the cut ones among them
+    from footstep_ltl.bench.table import done_keys
+    have = done_keys(out)
+    todo = [r for r in harness.load_suite(str(suite)).runs if r.key() not in have]
+    assert len(todo) == total - len(df) and not df.duplicated(["case", "encoding"]).any()
