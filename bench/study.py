@@ -133,8 +133,8 @@ def growth_figures(df: pd.DataFrame, out) -> list:
 
 def fastest(df: pd.DataFrame) -> pd.DataFrame:
     """Per (heading, family, k): each encoding's shifted geometric mean PAR1 time over the
-    instances of that k (feasible and infeasible, each the mean over its seeds), the fastest
-    encoding and its ratio to the runner-up."""
+    instances of that k that every encoding ran (feasible and infeasible, each the mean over
+    its seeds), the fastest encoding and its ratio to the runner-up."""
     d = parse(df)
     if d is None:
         return pd.DataFrame()
@@ -144,6 +144,10 @@ def fastest(df: pd.DataFrame) -> pd.DataFrame:
     inst = inst.join(meta, on="case")
     rows = []
     for (head, fam, k), g in inst.groupby(["heading", "family", "k"], sort=False):
+        # over the instances every encoding ran (where Spot's translation exceeds the limit,
+        # the product encodings ran the feasible instance only)
+        common = set.intersection(*(set(c) for _, c in g.groupby(stats.CONFIG)["case"]))
+        g = g[g["case"].isin(common)]
         t = g.groupby(stats.CONFIG)["time"].apply(lambda s: stats.shifted_geomean(s, stats.TIME_SHIFT))
         solved = g.groupby(stats.CONFIG)["solved"].sum()
         t = t.sort_values()

@@ -157,3 +157,18 @@ def test_auto_fit_reads_a_saved_table_and_refuses_what_is_not_one(tmp_path, caps
         assert main(["auto-fit", str(bad)]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "Traceback" not in err
+
+
+@pytest.mark.fast
+def test_the_fastest_encoding_is_judged_on_the_instances_every_encoding_ran():
+    """Where the products ran only the feasible instance (their translation exceeds the limit),
+    the direct encodings' other instance does not enter the comparison."""
+    rows = []
+    for enc in selector.ENCODINGS:
+        t = 5.0 if enc.startswith("direct") else 4.0
+        rows.append(_row("visit-k8-feasible-fixed-N18", enc, t))
+        if enc.startswith("direct"):  # an instance only the direct encodings ran: very slow
+            rows.append(_row("visit-k8-infeasible-fixed-N15", enc, 50.0))
+    tab = study.fastest(pd.DataFrame(rows))
+    assert len(tab) == 1 and tab.iloc[0]["instances"] == 1
+    assert tab.iloc[0]["fastest"] in ("product", "product-relaxed")
