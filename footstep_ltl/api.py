@@ -167,7 +167,10 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         row.update(status=Status.TIME_LIMIT, message=f"translation: {exc}", objective=None,
                    dual_bound=None, gap=None, trace=None, trace_ok=False, footsteps=None,
                    build_seconds=None, solve_seconds=None, nodes=None, run_seconds=budget.spent(),
-                   run_wall_seconds=budget.wall())
+                   run_wall_seconds=budget.wall(),
+                   # what the translation was given: its whole budget went to it
+                   translate_seconds=getattr(exc, "seconds", None),
+                   **formula_size(str(scenario.parsed_formula())))
         return row
     row.update(size_row(inst))
     row["build_seconds"] = inst.build_seconds

@@ -142,7 +142,9 @@ def _serve() -> None:
 
 
 def _timeout(what, time_limit) -> TranslationTimeout:
-    return TranslationTimeout(f"Spot did not finish {what} within {time_limit:g} s")
+    exc = TranslationTimeout(f"Spot did not finish {what} within {time_limit:g} s")
+    exc.seconds = float(time_limit)  # the translation's budget, all of it spent
+    return exc
 
 
 def _answer(tag, payload, exitcode, stderr, what, time_limit, memory_limit):

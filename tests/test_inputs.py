@@ -302,3 +302,22 @@ def test_errors_are_one_line_even_for_huge_inputs(capsys, tmp_path):
 def test_formulations_that_name_a_lever_twice_or_wrongly_are_refused(capsys, tmp_path, form):
     line = refused(capsys, tmp_path, "solve", QUAD, "--formulation", form)
     assert form in line
+
+
+def test_a_translation_stopped_by_the_limit_keeps_its_time_and_the_formulas_size(monkeypatch, quad):
+    """The row of a run whose translation hit the limit says so, with the time the translation
+    was given and the formula's size (the encoding study compares them against k)."""
+    import importlib
+    from footstep_ltl import api
+    from footstep_ltl.errors import TranslationTimeout
+    from footstep_ltl.timelimit import _timeout
+    tr = importlib.import_module("footstep_ltl.automata.translate")
+
+    def never(fn, args, limit, what, memory_limit=None):
+        raise _timeout(what, limit)
+    monkeypatch.setattr(tr, "with_time_limit", never)
+    tr._CACHE.clear()
+    row = api.solve(quad.with_(formula="F(R4 & X R2)", horizon=5), "product", time_limit=4.0, relaxation=False)
+    assert row["status"] == "time_limit" and row["translate_seconds"] == pytest.approx(4.0)
+    assert (row["formula_length"], row["formula_subformulas"]) == (5, 5)  # F, &, R4, X, R2
+    assert isinstance(_timeout("x", 1.0), TranslationTimeout)
