@@ -7,9 +7,13 @@ subformulas), and the minimal DFA's size when Spot translates the formula within
 it; its time is the row's translation time whatever is chosen)::
 
     no automaton within PROBE_SECONDS            -> FALLBACK
-    automaton_states <= STATES_PER_SUBFORMULA
+    automaton's FEATURE <= PER_SUBFORMULA
                         x formula_subformulas     -> AUTOMATON_CHOICE
     otherwise                                     -> FALLBACK
+
+FEATURE is the automaton's ``states`` or its ``transitions``: a product encoding adds
+variables per (footstep, state) and per (footstep, transition), a direct one per (footstep,
+subformula), so their ratio is the models' size ratio the rule weighs.
 
 The row says what was chosen and why (``auto_choice``, ``auto_reason``). The chosen
 encoding builds the model, so ``auto`` is exact whenever the encodings are.
@@ -23,26 +27,28 @@ from .translate import translate
 
 #: seconds of Spot's translation the rule may spend to learn the automaton's size
 PROBE_SECONDS = 2.0
-#: the automaton is small enough for a product encoding when its states are at most this many
+#: the automaton's size the rule reads: "states" or "transitions"
+FEATURE = "states"
+#: the automaton is small enough for a product encoding when its FEATURE is at most this many
 #: per distinct subformula of the formula
-STATES_PER_SUBFORMULA = 1.0
+PER_SUBFORMULA = 1.0
 #: the encoding chosen for a small automaton, and otherwise
 AUTOMATON_CHOICE = "product-relaxed"
 FALLBACK = "direct-tight"
 
 
-def choose(formula_subformulas: int, automaton_states: int | None, probe_seconds: float = PROBE_SECONDS,
-           states_per_subformula: float = STATES_PER_SUBFORMULA, automaton_choice: str = AUTOMATON_CHOICE,
-           fallback: str = FALLBACK) -> tuple[str, str]:
-    """(encoding, reason) by the rule of the module docstring; ``automaton_states`` None when
-    the translation did not finish within the probe."""
-    if automaton_states is None:
+def choose(formula_subformulas: int, automaton: dict | None, probe_seconds: float = PROBE_SECONDS,
+           per_subformula: float = PER_SUBFORMULA, feature: str = FEATURE,
+           automaton_choice: str = AUTOMATON_CHOICE, fallback: str = FALLBACK) -> tuple[str, str]:
+    """(encoding, reason) by the rule of the module docstring; ``automaton`` is {"states": n,
+    "transitions": m}, or None when the translation did not finish within the probe."""
+    if automaton is None:
         return fallback, f"no automaton within {probe_seconds:g} s"
-    limit = states_per_subformula * formula_subformulas
-    if automaton_states <= limit:
-        return automaton_choice, (f"{automaton_states} automaton states <= {states_per_subformula:g} x "
-                                  f"{formula_subformulas} subformulas")
-    return fallback, f"{automaton_states} automaton states > {states_per_subformula:g} x {formula_subformulas} subformulas"
+    size = automaton[feature]
+    limit = per_subformula * formula_subformulas
+    rel = "<=" if size <= limit else ">"
+    why = f"{size} automaton {feature} {rel} {per_subformula:g} x {formula_subformulas} subformulas"
+    return (automaton_choice if size <= limit else fallback), why
 
 
 @ENCODINGS.register
@@ -60,11 +66,12 @@ class AutoEncoding(Encoding):
         budget = PROBE_SECONDS if translate_time_limit is None else min(PROBE_SECONDS, translate_time_limit)
         try:
             aut = translate(formula, letters, time_limit=budget, semantics=semantics)
+            sizes = {"states": aut.n_states, "transitions": aut.n_transitions}
             states, probe_secs = aut.n_states, aut.translate_seconds
             probe_wall, cached = aut.info.get("wall_seconds", 0.0), aut.info.get("cached", False)
         except TranslationTimeout:
-            states, probe_secs, probe_wall, cached = None, budget, budget, False
-        choice, reason = choose(subformulas, states, budget)
+            sizes, states, probe_secs, probe_wall, cached = None, None, budget, budget, False
+        choice, reason = choose(subformulas, sizes, budget)
         facts = ENCODINGS[choice]().encode(fm, formula, translate_time_limit=translate_time_limit,
                                            semantics=semantics, **options) or {}
         facts.update(auto_choice=choice, auto_reason=reason, translate_seconds=probe_secs,

@@ -31,7 +31,8 @@ from .study import with_total_time
 ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
 #: the grid of :func:`fit`
 GRID = {"probe_seconds": (0.5, 1.0, 2.0, 5.0),
-        "states_per_subformula": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 5.0, math.inf),
+        "feature": ("states", "transitions"),
+        "per_subformula": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, math.inf),
         "automaton_choice": ("product", "product-relaxed"),
         "fallback": ("direct", "direct-tight")}
 
@@ -41,7 +42,9 @@ def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
     ``formula_subformulas``, ``automaton_states`` (NaN when Spot's translation did not finish)
     and ``translate`` (its time, or the time limit); only instances every encoding ran."""
     d = df[df["encoding"].isin(encodings)].copy()
-    for col in ("formula_subformulas", "automaton_states", "translate_seconds", "build_seconds",
+    if "automaton_transitions" not in d.columns:
+        d["automaton_transitions"] = math.nan
+    for col in ("formula_subformulas", "automaton_states", "automaton_transitions", "translate_seconds", "build_seconds",
                 "solve_seconds", "time_limit"):  # a table read as text (read_checked) or as numbers
         d[col] = pd.to_numeric(d[col], errors="coerce")
     if "solver_seed" not in d.columns:
@@ -52,7 +55,8 @@ def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
     wide = d.groupby(["case", "encoding"])["total"].apply(lambda s: shifted_geomean(s, TIME_SHIFT)).unstack()
     wide = wide.dropna(subset=[e for e in encodings if e in wide.columns])
     feats = d.groupby("case").agg(formula_subformulas=("formula_subformulas", "max"),
-                                  automaton_states=("automaton_states", "max"))
+                                  automaton_states=("automaton_states", "max"),
+                                  automaton_transitions=("automaton_transitions", "max"))
     limits = d.groupby("case")["time_limit"].max()
     out = wide.join(feats)
     out["translate"] = trans.reindex(out.index)
@@ -69,7 +73,8 @@ def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
     for _, r in m.iterrows():
         states = r["automaton_states"]
         finished = not pd.isna(states) and float(r["translate"]) <= probe
-        enc, _ = choose(int(r["formula_subformulas"]), int(states) if finished else None, **params)
+        aut = {"states": int(states), "transitions": int(r["automaton_transitions"])} if finished else None
+        enc, _ = choose(int(r["formula_subformulas"]), aut, **params)
         t = float(r[enc])
         if enc not in ("product", "product-relaxed"):
             t += min(probe, float(r["translate"])) if not pd.isna(r["translate"]) else 0.0

@@ -18,7 +18,8 @@ from footstep_ltl.bench.stats import shifted_geomean
 def _row(case, enc, t, seed=0, status="optimal", states=None, subformulas=5, translate=0.0):
     return {"case": case, "encoding": enc, "status": status, "solve_seconds": t, "build_seconds": 0.0,
             "translate_seconds": translate, "time_limit": 60.0, "solver_seed": seed,
-            "formula_subformulas": subformulas, "automaton_states": states, "formulation": "tight",
+            "formula_subformulas": subformulas, "automaton_states": states,
+            "automaton_transitions": None if states is None else 3 * states, "formulation": "tight",
             "encoding_binaries": 3, "encoding_constraints": 7, "relaxation_gap": 0.1, "objective": 1.0,
             "plan_ok": True, "repeat": 0}
 
@@ -38,10 +39,15 @@ def test_case_names_of_the_families_generator_are_read_back():
 def test_the_rule_reads_the_automaton_against_the_formula():
     assert auto.choose(10, None)[0] == auto.FALLBACK
     assert "no automaton within" in auto.choose(10, None)[1]
-    assert auto.choose(10, 5, states_per_subformula=1.0)[0] == auto.AUTOMATON_CHOICE
-    assert auto.choose(10, 10, states_per_subformula=1.0)[0] == auto.AUTOMATON_CHOICE
-    assert auto.choose(10, 11, states_per_subformula=1.0)[0] == auto.FALLBACK
-    enc, why = auto.choose(4, 17, states_per_subformula=2.0, automaton_choice="product", fallback="direct")
+    A = lambda s, t=100: {"states": s, "transitions": t}  # noqa: E731
+    assert auto.choose(10, A(5), per_subformula=1.0, feature="states")[0] == auto.AUTOMATON_CHOICE
+    assert auto.choose(10, A(10), per_subformula=1.0, feature="states")[0] == auto.AUTOMATON_CHOICE
+    assert auto.choose(10, A(11), per_subformula=1.0, feature="states")[0] == auto.FALLBACK
+    # the same automaton read by its transitions: 100 > 3 x 10
+    assert auto.choose(10, A(5), per_subformula=3.0, feature="transitions")[0] == auto.FALLBACK
+    assert auto.choose(10, A(5), per_subformula=10.0, feature="transitions")[0] == auto.AUTOMATON_CHOICE
+    enc, why = auto.choose(4, A(17), per_subformula=2.0, feature="states", automaton_choice="product",
+                           fallback="direct")
     assert enc == "direct" and "17 automaton states > 2 x 4" in why
 
 
@@ -55,16 +61,16 @@ def test_single_best_virtual_best_and_the_gap_closed_are_computed_over_instances
         rows.append(_row("b", enc, 9.0 if fast_on_a else 1.0, states=3, subformulas=5))
     m = selector.matrix(pd.DataFrame(rows))
     assert list(m.index) == ["a", "b"] and m.loc["b", "automaton_states"] == 3
-    res = selector.measure(m, probe_seconds=2.0, states_per_subformula=1.0, automaton_choice="product-relaxed",
-                           fallback="direct-tight")
+    res = selector.measure(m, probe_seconds=2.0, per_subformula=1.0, feature="states",
+                           automaton_choice="product-relaxed", fallback="direct-tight")
     assert res["vbs_time"] == pytest.approx(1.0)
     assert res["sbs_time"] == pytest.approx(shifted_geomean([1.0, 9.0], 1.0))
     assert res["rule_time"] == pytest.approx(1.0) and res["closed"] == pytest.approx(1.0)
     assert res["choices"] == {"direct-tight": 1, "product-relaxed": 1}
     # a rule that always picks one encoding is a single encoding: it closes none of the gap
     for spf in (0.0, math.inf):
-        one = selector.measure(m, probe_seconds=2.0, states_per_subformula=spf, automaton_choice="product",
-                               fallback="direct")
+        one = selector.measure(m, probe_seconds=2.0, per_subformula=spf, feature="states",
+                               automaton_choice="product", fallback="direct")
         assert one["rule_time"] == pytest.approx(res["sbs_time"]) and one["closed"] == pytest.approx(0.0)
     assert selector.fit(m)["rule_time"] == pytest.approx(1.0)
 
