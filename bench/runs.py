@@ -45,7 +45,7 @@ class Run:
     #: runs different, as the table writes it
     KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "warm_start", "repeat",
                                       "solver", "semantics", "settings", "time_limit", "seed",
-                                      "solver_seed", "formula", "instance_digest")
+                                      "solver_seed", "formula", "instance_digest", "clock")
 
     @property
     def formula(self) -> str:
@@ -54,6 +54,13 @@ class Run:
     @property
     def instance_digest(self) -> str:
         return instance_digest(self.scenario_data, self.semantics)
+
+    @property
+    def clock(self) -> str:
+        """The run's clock, "cpu" or "wall" (:func:`footstep_ltl.solvers.clock_of`): runs on
+        different clocks are different runs, and their times are not compared as one."""
+        from ..solvers import clock_of
+        return clock_of(self.solver, self.settings)
 
     def key(self) -> tuple[str, ...]:
         values = {k: getattr(self, k) for k in self.KEY}

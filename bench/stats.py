@@ -71,12 +71,16 @@ def bootstrap_interval(x, shift: float, n: int = BOOTSTRAP, seed: int = BOOTSTRA
 
 def with_configs(df: pd.DataFrame) -> pd.DataFrame:
     """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
-    formulation, the warm start and the solver where the table has several of them."""
+    formulation, the warm start, the solver and the clock where the table has several of them."""
     df = df[df["status"].map(lambda s: Status(s).answered)].copy()
+    if len(df):
+        from .table import row_clock
+        df["clock"] = [row_clock(r) for r in df.to_dict("records")]
     parts = [df["encoding"].astype(str)]
-    for col in ("formulation", "warm_start", "solver"):
+    for col in ("formulation", "warm_start", "solver", "clock"):
         if col in df.columns and df[col].nunique() > 1:
-            parts.append(("warm start " if col == "warm_start" else "") + df[col].astype(str))
+            parts.append(("warm start " if col == "warm_start" else "")
+                         + df[col].astype(str) + (" clock" if col == "clock" else ""))
     label = parts[0]
     for q in parts[1:]:
         label = label + " " + q

@@ -2,6 +2,7 @@
 lost on interruption), read back with pandas; Parquet beside the CSV when pyarrow is there."""
 from __future__ import annotations
 
+import ast
 from datetime import datetime, timezone
 import csv
 import io
@@ -122,7 +123,27 @@ def done_keys(path: str | Path) -> set[tuple]:
 
 
 #: the key column a table written before it existed can derive from its rows, and from what
-DERIVED_KEY = {"instance_digest": ("scenario_data", "semantics")}
+DERIVED_KEY = {"instance_digest": ("scenario_data", "semantics"), "clock": ("settings",)}
+
+
+def row_clock(row: dict) -> str:
+    """A row's clock: its own column, else that of a row written before the column existed:
+    SCIP's CPU clock (the setting of those versions) unless its settings name
+    ``timing/clocktype`` 2."""
+    c = row.get("clock")
+    if isinstance(c, str) and c:
+        return c
+    settings = row.get("settings")
+    if isinstance(settings, str) and settings:
+        try:
+            settings = json.loads(settings)
+        except ValueError:
+            try:
+                settings = ast.literal_eval(settings)
+            except (ValueError, SyntaxError):
+                settings = {}
+    ct = settings.get("timing/clocktype", 1) if isinstance(settings, dict) else 1
+    return "wall" if str(ct) == "2" else "cpu"
 
 
 def row_digest(row: dict) -> str:
@@ -159,6 +180,7 @@ def key_rows(path: str | Path) -> dict[tuple, int]:
     out = {}
     for i, rec in enumerate(df.to_dict("records")):
         rec["instance_digest"] = row_digest(rec)
+        rec["clock"] = row_clock(rec)
         out[Run.key_of(rec)] = i
     return out
 

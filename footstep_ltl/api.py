@@ -14,7 +14,7 @@ from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, pa
 from .encodings.model import Expr, sum_exprs
 from .errors import InputError, TranslationTimeout
 from .scenario import MAX_HORIZON, Scenario, load
-from .solvers import DEFAULT_SOLVER, Status
+from .solvers import DEFAULT_SOLVER, Status, clock_of
 from .polish import polish
 from .solvers.base import relative_gap
 from .timelimit import Budget
@@ -144,13 +144,15 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     ``time_limit`` bounds the whole call: Spot's translation, the build, the warm start and the
     solve, the trace checks and the relaxation share it, each getting what the parts before it
     left (the trace check at least CHECK_GRACE seconds; the floor and the polish are not
-    bounded), on the solver's clock: CPU time (:class:`footstep_ltl.timelimit.Budget`).
+    bounded), on the solver's clock (the row's ``clock``: "cpu" or "wall", SCIP's
+    ``timing/clocktype``; :class:`footstep_ltl.timelimit.Budget`).
     ``run_seconds`` is the call's CPU time, ``run_wall_seconds`` its wall time; the parts' own
     columns (translate, build, warm start, solve, verify, polish, relaxation) say where it went.
     """
     check_semantics(semantics)
     check_warm_start(warm_start)
-    budget = Budget(time_limit)
+    clock = clock_of(solver, settings)
+    budget = Budget(time_limit, clock)
 
     def spot_limit(at_least=0.01):  # Spot's translation and trace check: what is left of the limit
         left = budget.left(at_least)
@@ -160,13 +162,13 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
            "horizon": scenario.horizon,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
-           "warm_start": warm_start}
+           "warm_start": warm_start, "clock": clock}
     try:
         inst = build(scenario, encoding, formulation, spot_limit(), semantics)
     except TranslationTimeout as exc:
         row.update(status=Status.TIME_LIMIT, message=f"translation: {exc}", objective=None,
                    dual_bound=None, gap=None, trace=None, trace_ok=False, footsteps=None,
-                   build_seconds=None, solve_seconds=None, nodes=None, run_seconds=budget.spent(),
+                   build_seconds=None, solve_seconds=None, nodes=None, run_seconds=budget.cpu(),
                    run_wall_seconds=budget.wall(),
                    # what the translation was given: its whole budget went to it
                    translate_seconds=getattr(exc, "seconds", None),
@@ -211,7 +213,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         row.update(relaxation_row(inst, solver, budget.left(), settings, row, rel))
     if floor and res.values is not None:
         row.update(floor_row(inst, solver, settings, res.values))
-    row.update(run_seconds=budget.spent(), run_wall_seconds=budget.wall())
+    row.update(run_seconds=budget.cpu(), run_wall_seconds=budget.wall())
     return row
 
 

@@ -176,16 +176,24 @@ def cpu_seconds() -> float:
 
 class Budget:
     """One time limit shared by the parts of a run (translation, warm start, solve, trace
-    checks, relaxation): each part gets what the parts before it left. Counted in CPU time
-    (:func:`cpu_seconds`), the clock the solver's own limit uses."""
+    checks, relaxation): each part gets what the parts before it left. Counted on the clock
+    the solver's own limit uses: ``clock`` "cpu" (:func:`cpu_seconds`) or "wall"."""
 
-    def __init__(self, seconds: float | None):
+    def __init__(self, seconds: float | None, clock: str = "cpu"):
+        if clock not in ("cpu", "wall"):
+            raise ValueError(f"clock must be cpu or wall, got {clock!r}")
         self.seconds = seconds
+        self.clock = clock
         self.start = cpu_seconds()
         self.wall_start = time.perf_counter()
 
-    def spent(self) -> float:
+    def cpu(self) -> float:
+        """CPU seconds of the run so far (this process and its finished children)."""
         return cpu_seconds() - self.start
+
+    def spent(self) -> float:
+        """Seconds of the budget spent, on its clock."""
+        return self.cpu() if self.clock == "cpu" else self.wall()
 
     def wall(self) -> float:
         return time.perf_counter() - self.wall_start

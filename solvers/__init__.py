@@ -33,6 +33,12 @@ def parse_solver(spec: str) -> str:
     return backend_class(spec).canonical(spec.partition(":")[2])
 
 
+def clock_of(spec: str, settings: dict | None = None) -> str:
+    """The clock ("cpu" or "wall") of a run with solver ``spec`` and ``settings``: its time
+    budget counts in it, and its backend reports times in it."""
+    return backend_class(spec).clock(settings)
+
+
 def accepts_settings(spec: str, dialect: str) -> bool:
     """Does the backend of ``spec`` take settings in ``dialect`` (e.g. "scip")?"""
     return backend_class(spec).settings_dialect == dialect
@@ -54,4 +60,4 @@ def solve(model, solver: str = DEFAULT_SOLVER, time_limit: float | None = None, 
 
 
 __all__ = ["SOLVERS", "Backend", "SolveResult", "Status", "relative_gap", "parse_solver", "usages",
-           "accepts_settings", "check_settings", "solve", "DEFAULT_SOLVER"]
+           "accepts_settings", "check_settings", "clock_of", "solve", "DEFAULT_SOLVER"]

@@ -71,6 +71,12 @@ class Backend:
         return cls.name
 
     @classmethod
+    def clock(cls, settings: dict | None = None) -> str:
+        """The clock of a run's time budget and times with this backend under ``settings``:
+        "cpu" (the process's CPU time) or "wall"."""
+        return "cpu"
+
+    @classmethod
     def check_settings(cls, settings: dict) -> None:
         """An InputError (``param="settings"``) for settings this backend cannot apply."""
         if settings and cls.settings_dialect is None:

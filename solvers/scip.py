@@ -226,6 +226,13 @@ class ScipBackend(Backend):
     settings_dialect = "scip"
 
     @classmethod
+    def clock(cls, settings: dict | None = None) -> str:
+        """SCIP's clock under ``settings`` (``timing/clocktype``: 1 CPU, 2 wall; SCIP's own
+        default is 2, this backend's DEFAULT_SETTINGS say 1)."""
+        ct = {**DEFAULT_SETTINGS, **(settings or {})}.get("timing/clocktype", 2)
+        return "cpu" if int(ct) == 1 else "wall"
+
+    @classmethod
     def check_settings(cls, settings: dict) -> None:
         """Every key a SCIP parameter (or ``branch_priority``), every value of its type."""
         s = pyscipopt.Model()

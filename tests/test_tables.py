@@ -9,6 +9,7 @@ import sys
 import time
 
 import pandas as pd
+import pytest
 
 from footstep_ltl.bench import harness
 from footstep_ltl.bench.table import read
@@ -170,3 +171,49 @@ def test_a_sweep_killed_then_resumed_with_another_horizon_and_then_the_first_hol
     assert (df["scenario_data"].map(lambda d: instance_digest(d, "ltlf")) == df["instance_digest"]).all()
     assert set(map(tuple, first[["formula", "encoding", "objective"]].astype(str).values)) <= \
         set(map(tuple, df[df["horizon"] == 5][["formula", "encoding", "objective"]].astype(str).values))
+
+
+@pytest.mark.fast
+def test_the_clock_is_part_of_a_run_and_of_its_key():
+    """SCIP's clock (timing/clocktype) decides how a run's times and its budget count: the
+    run, its key and the table's configurations say which; a row written before the column
+    existed is read as SCIP's CPU clock, the setting of those versions."""
+    from footstep_ltl.bench.runs import Run
+    from footstep_ltl.bench.stats import with_configs
+    from footstep_ltl.bench.table import row_clock
+    from footstep_ltl.solvers import clock_of
+    from footstep_ltl.timelimit import Budget
+    import time
+    assert clock_of("scip") == "cpu" and clock_of("scip", {"timing/clocktype": 2}) == "wall"
+    common = dict(suite="s", case="c", encoding="direct", formulation="tight", repeat=0, solver="scip",
+                  scenario_data={"horizon": 5})
+    a, b = Run(**common), Run(**common, settings={"timing/clocktype": 2})
+    assert (a.clock, b.clock) == ("cpu", "wall") and a.key()[-1] == "cpu" and a.key() != b.key()
+    assert row_clock({"settings": "{}"}) == "cpu" and row_clock({"settings": "{'timing/clocktype': 2}"}) == "wall"
+    assert row_clock({"clock": "wall", "settings": "{}"}) == "wall"
+    wall, cpu = Budget(1.0, "wall"), Budget(1.0, "cpu")
+    time.sleep(0.3)  # sleeping spends wall time, not CPU time
+    assert wall.spent() >= 0.29 and cpu.spent() < 0.1 and wall.left() < 0.72
+    with pytest.raises(ValueError):
+        Budget(1.0, "gpu")
+    df = pd.DataFrame([{"case": "x", "encoding": "direct", "status": "optimal", "clock": c} for c in ("cpu", "wall")])
+    assert list(with_configs(df)["config"]) == ["direct cpu clock", "direct wall clock"]
+    assert list(with_configs(df.iloc[:1])["config"]) == ["direct"]
+
+
+def _tiny(tmp_path):
+    p = tmp_path / "tiny.toml"
+    p.write_text(f'name = "tiny"\nencodings = ["direct-tight"]\ntime_limit = 30.0\n\n'
+                 f'[[cases]]\nscenario = "{QUAD}"\nhorizons = [5]\n')
+    return p
+
+
+def test_a_table_written_before_the_clock_column_resumes_without_running_again(tmp_path):
+    suite = harness.load_suite(str(_tiny(tmp_path)))
+    out = tmp_path / "t.csv"
+    harness.run_runs(suite.runs, out, quiet=True)
+    df = pd.read_csv(out, dtype=str, keep_default_na=False)
+    assert set(df["clock"]) == {"cpu"}
+    df.drop(columns=["clock"]).to_csv(out, index=False)  # as an older version wrote it
+    again = harness.run_runs(harness.load_suite(str(_tiny(tmp_path))).runs, out, resume=True, quiet=True)
+    assert again == []
