@@ -17,7 +17,7 @@ from ..status import Status  # noqa: E402
 from . import stats  # noqa: E402
 from .stats import with_configs  # noqa: E402
 from .table import read, read_checked  # noqa: E402
-from .figstyle import MARKERS, WIDTH, _encodings, _marker, _save  # noqa: E402,F401
+from .figstyle import MARKERS, WIDTH, _clock, _encodings, _marker, _save  # noqa: E402,F401
 
 def _configs(df, order: list[str] | None = None) -> list[tuple[str, str]]:
     """The series of the figures: (configuration label, its encoding), in a stable order:
@@ -72,7 +72,7 @@ def _versus_horizon(df, out, column, name, ylabel, logy):
 
 
 def time_vs_horizon(df, out):
-    return _versus_horizon(df, out, "solve_seconds", "time-vs-horizon", "solve time (s, CPU; x: time limit)", True)
+    return _versus_horizon(df, out, "solve_seconds", "time-vs-horizon", f"solve time (s, {_clock(df)}; x: time limit)", True)
 
 
 def binaries_vs_horizon(df, out):
@@ -87,7 +87,7 @@ def cactus(df, out):
         if len(t):
             ax.step(t, np.arange(1, len(t) + 1), where="post", lw=0.9, label=e)
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    return _finish(fig, ax, out, "cactus", "time limit (s, CPU)", "runs solved", logx=True)
+    return _finish(fig, ax, out, "cactus", f"time limit (s, {_clock(df)})", "runs solved", logx=True)
 
 
 #: the clock's resolution: times below it count as it in the performance profile's ratios
@@ -135,7 +135,7 @@ def variability(df, out):
             ax.plot(x[~lim], y[~lim], _marker(enc, _encodings(df)), ms=2.5, ls="none", color=f"C{j}",
                     label=e if col == "solve_seconds" else None, alpha=0.8)
             ax.plot(x[lim], y[lim], "x", ms=3, color=f"C{j}")
-    for ax, lab in zip(axes, ("solve time (s, CPU)", "nodes")):
+    for ax, lab in zip(axes, (f"solve time (s, {_clock(df)})", "nodes")):
         ax.set_yscale("log")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3, which="both", axis="y")
@@ -175,7 +175,7 @@ def anytime_plots(df, out):
                     ax.step(ts, vs, where="post", ls=ls, lw=0.9, color=f"C{j}",
                             label=e if col == "incumbent_trace" else None)
         ax.set_title(f"{case}: incumbent (solid) and dual bound (dashed), seed 0")
-        paths += _finish(fig, ax, out, f"anytime-{case}", "time (s, CPU)", "objective", logy=positive)
+        paths += _finish(fig, ax, out, f"anytime-{case}", f"time (s, {_clock(df)})", "objective", logy=positive)
     return paths
 
 
@@ -196,7 +196,7 @@ def time_breakdown(df, out):
             bottom += d[col].to_numpy()
         ax.set_xticks(range(len(d)), d.index, rotation=35, ha="right")
         ax.set_title(case)
-        ax.set_ylabel("seconds (CPU)")
+        ax.set_ylabel(f"seconds ({_clock(df)})")
     axes.flat[0].legend()
     return _save(fig, out, "time-breakdown")
 
@@ -219,7 +219,7 @@ def times_per_case(df, out):
     ax.set_yticks(range(len(cases)), cases, fontsize=5)
     ax.invert_yaxis()
     ax.set_xscale("log")
-    ax.set_xlabel("solve time (s, CPU; hollow: time limit; under 0.01 s drawn at 0.01 s)")
+    ax.set_xlabel(f"solve time (s, {_clock(df)}; hollow: time limit; under 0.01 s drawn at 0.01 s)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.6 / (0.6 + 0.13 * len(cases)) - 0.02), ncol=4, frameon=False)
     ax.grid(alpha=0.3, which="both", axis="x")
     return _save(fig, out, "times-per-case")
@@ -252,7 +252,7 @@ def relaxation_gaps(df, out):
                 color=ax.lines[-1].get_color())
     ax.set_yscale("log")
     ax.set_xlabel("gap to optimum (filled: relaxation, hollow: root)")
-    ax.set_ylabel("solve time (s, CPU)")
+    ax.set_ylabel(f"solve time (s, {_clock(df)})")
     ax.legend()
     ax.grid(alpha=0.3, which="both")
     return paths + _save(fig, out, "time-vs-relaxation-gap")

@@ -14,6 +14,7 @@ import shlex
 import pandas as pd
 
 from . import figures, stats
+from .figstyle import _clock
 from .summary import _fmt, statistics
 from .table import read
 
@@ -49,7 +50,7 @@ def setup(raw: pd.DataFrame, table: str, command: str) -> list[str]:
              "`randomization/randomseedshift` and `randomization/permutationseed` to s and permutes "
              "constraints and variables); clock repeats: "
              f"{int(raw['repeat'].max()) + 1 if 'repeat' in raw.columns else 1}.",
-             f"- Time limit: {_one(raw, 'time_limit')} s (CPU time, SCIP's `timing/clocktype` 1); "
+             f"- Time limit: {_one(raw, 'time_limit')} s ({_clock(raw)} time: SCIP's `timing/clocktype`, the rows' `clock`); "
              f"jobs: {_one(raw, 'jobs')}.",
              f"- Machine: {_one(raw, 'machine')}; Python {_one(raw, 'python_version')}; "
              f"Spot {_one(raw, 'spot_version')}."]

@@ -26,7 +26,7 @@ import pandas as pd
 
 from ..status import Status
 from . import stats
-from .figstyle import WIDTH, _encodings, _marker, _save
+from .figstyle import WIDTH, _clock, _encodings, _marker, _save
 
 #: the case names of the ``families`` generator
 CASE = re.compile(r"^(?P<family>.+)-k(?P<k>\d+)-(?P<variant>feasible|infeasible)-(?P<heading>fixed|free)-N(?P<N>\d+)$")
@@ -37,7 +37,7 @@ MEASURES = (
     ("automaton_states", "automaton states (minimal DFA)", True),
     ("translate_seconds", "translation time (s)", True),
     ("build_seconds", "build time (s)", True),
-    ("solve_seconds", "solve time (s, CPU; x: time limit)", True),
+    ("solve_seconds", "solve time (s, {clock}; x: time limit)", True),
     ("relaxation_gap", "relaxation gap to the optimum", False),
 )
 HEADING_STYLE = {"fixed": "-", "free": "--"}
@@ -121,6 +121,7 @@ def growth_figures(df: pd.DataFrame, out) -> list:
             if log:
                 ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
+        label = label.format(clock=_clock(d))
         axes.flat[0].set_ylabel(label)
         handles, labels = axes.flat[0].get_legend_handles_labels()
         fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=5, frameon=False,

@@ -66,7 +66,11 @@ def thin(trace, keep: int = 200) -> list:
     return [trace[i] for i in idx]
 
 
+#: decimals of the seconds in a stored trace (milliseconds), and of the times read from it
+TIME_DECIMALS = 3
+
+
 def rounded(trace, digits: int = 10) -> list:
     """A trace with times to milliseconds and values to ``digits`` significant digits (compact
     JSON in a table cell)."""
-    return [[round(float(t), 3), float(f"{float(z):.{digits}g}")] for t, z in trace or []]
+    return [[round(float(t), TIME_DECIMALS), float(f"{float(z):.{digits}g}")] for t, z in trace or []]

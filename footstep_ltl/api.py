@@ -270,7 +270,8 @@ def anytime_row(inst: Instance, semantics: str, res, ws=None,
     first = first_verified(inst, semantics, incumbents, check_limit)
     final = res.objective if res.objective is not None else trace[-1][1]
     return {"incumbent_trace": trace, "improving_solutions": len(trace),
-            "first_plan_seconds": first[0] if first else None,
+            # at the trace's resolution, as every time read from it
+            "first_plan_seconds": round(first[0], anytime.TIME_DECIMALS) if first else None,
             "first_plan_objective": first[1] if first else None,
             "within_1pct_seconds": anytime.time_within(trace, final),
             "primal_integral": anytime.primal_integral(trace, final, res.solve_seconds + offset)}

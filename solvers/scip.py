@@ -19,11 +19,15 @@ from ..tolerances import MIP_GAP, SOLVER_FEASTOL
 
 #: settings measured on this model: the mpec heuristic and the aggregation separator cost more
 #: than they give (with both off, the paper's until scenario, N = 13, tight formulation, went
-#: from 70 s to 34 s); CPU clock (SCIP's timing/clocktype 1); one thread (SCIP's default).
+#: from 70 s to 34 s); the wall clock (timing/clocktype 2, SCIP's own default): SCIP's CPU
+#: clock reads times() through a system call, and on a 2-core virtual machine that cost 1.3x
+#: to 1.6x on the same search (results/clock.csv, footstep-ltl bench clock: until 15.7 s
+#: against 9.6 s, timed 30.2 s against 22.7 s, direct-tight, the same nodes); a suite that
+#: wants CPU time names timing/clocktype 1; one thread (SCIP's default).
 DEFAULT_SETTINGS = {
     "heuristics/mpec/freq": -1,
     "separating/aggregation/freq": -1,
-    "timing/clocktype": 1,
+    "timing/clocktype": 2,
     "limits/gap": MIP_GAP,
     # SCIP's default 1e-6 lets plans lean on the reachability circles (see tolerances)
     "numerics/feastol": SOLVER_FEASTOL,
@@ -227,8 +231,7 @@ class ScipBackend(Backend):
 
     @classmethod
     def clock(cls, settings: dict | None = None) -> str:
-        """SCIP's clock under ``settings`` (``timing/clocktype``: 1 CPU, 2 wall; SCIP's own
-        default is 2, this backend's DEFAULT_SETTINGS say 1)."""
+        """SCIP's clock under ``settings`` (``timing/clocktype``: 1 CPU, 2 wall, the default)."""
         ct = {**DEFAULT_SETTINGS, **(settings or {})}.get("timing/clocktype", 2)
         return "cpu" if int(ct) == 1 else "wall"
 

@@ -289,7 +289,8 @@ def test_a_solve_passes_its_time_limit_to_spot(monkeypatch, quad):
     monkeypatch.setattr(tr, "with_time_limit", spy)
     tr._CACHE.clear()
     api.solve(quad.with_(formula="F(R4 & X R2)", horizon=5), "product", time_limit=7.5, relaxation=False)
-    assert seen == [(7.5, tr.MEMORY_LIMIT)]
+    # what the run's 7.5 s left when Spot started (the build before it takes a few milliseconds)
+    assert len(seen) == 1 and seen[0][1] == tr.MEMORY_LIMIT and 7.45 <= seen[0][0] <= 7.5
 
 
 def test_errors_are_one_line_even_for_huge_inputs(capsys, tmp_path):
@@ -318,6 +319,6 @@ def test_a_translation_stopped_by_the_limit_keeps_its_time_and_the_formulas_size
     monkeypatch.setattr(tr, "with_time_limit", never)
     tr._CACHE.clear()
     row = api.solve(quad.with_(formula="F(R4 & X R2)", horizon=5), "product", time_limit=4.0, relaxation=False)
-    assert row["status"] == "time_limit" and row["translate_seconds"] == pytest.approx(4.0)
+    assert row["status"] == "time_limit" and row["translate_seconds"] == pytest.approx(4.0, abs=0.05)
     assert (row["formula_length"], row["formula_subformulas"]) == (5, 5)  # F, &, R4, X, R2
     assert isinstance(_timeout("x", 1.0), TranslationTimeout)

@@ -184,10 +184,10 @@ def test_the_clock_is_part_of_a_run_and_of_its_key():
     from footstep_ltl.solvers import clock_of
     from footstep_ltl.timelimit import Budget
     import time
-    assert clock_of("scip") == "cpu" and clock_of("scip", {"timing/clocktype": 2}) == "wall"
+    assert clock_of("scip") == "wall" and clock_of("scip", {"timing/clocktype": 1}) == "cpu"
     common = dict(suite="s", case="c", encoding="direct", formulation="tight", repeat=0, solver="scip",
                   scenario_data={"horizon": 5})
-    a, b = Run(**common), Run(**common, settings={"timing/clocktype": 2})
+    a, b = Run(**common, settings={"timing/clocktype": 1}), Run(**common)
     assert (a.clock, b.clock) == ("cpu", "wall") and a.key()[-1] == "cpu" and a.key() != b.key()
     assert row_clock({"settings": "{}"}) == "cpu" and row_clock({"settings": "{'timing/clocktype': 2}"}) == "wall"
     assert row_clock({"clock": "wall", "settings": "{}"}) == "wall"
@@ -201,9 +201,9 @@ def test_the_clock_is_part_of_a_run_and_of_its_key():
     assert list(with_configs(df.iloc[:1])["config"]) == ["direct"]
 
 
-def _tiny(tmp_path):
+def _tiny(tmp_path, settings='settings = {"timing/clocktype" = 1}\n'):
     p = tmp_path / "tiny.toml"
-    p.write_text(f'name = "tiny"\nencodings = ["direct-tight"]\ntime_limit = 30.0\n\n'
+    p.write_text(f'name = "tiny"\nencodings = ["direct-tight"]\ntime_limit = 30.0\n{settings}\n'
                  f'[[cases]]\nscenario = "{QUAD}"\nhorizons = [5]\n')
     return p
 
@@ -213,7 +213,12 @@ def test_a_table_written_before_the_clock_column_resumes_without_running_again(t
     out = tmp_path / "t.csv"
     harness.run_runs(suite.runs, out, quiet=True)
     df = pd.read_csv(out, dtype=str, keep_default_na=False)
-    assert set(df["clock"]) == {"cpu"}
+    assert set(df["clock"]) == {"cpu"}  # the suite names SCIP's CPU clock
     df.drop(columns=["clock"]).to_csv(out, index=False)  # as an older version wrote it
     again = harness.run_runs(harness.load_suite(str(_tiny(tmp_path))).runs, out, resume=True, quiet=True)
     assert again == []
+    # without the setting, the suite's runs are on the wall clock now: other runs than the
+    # table's, which --resume runs and labels apart
+    _tiny(tmp_path, settings="")
+    wall = harness.run_runs(harness.load_suite(str(_tiny(tmp_path, settings=""))).runs, out, resume=True, quiet=True)
+    assert [r["clock"] for r in wall] == ["wall"]
