@@ -72,7 +72,8 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
                 lines.append(f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | over licence limit | - | - | - | - | - | - | - | - | - | - | - |")
                 continue
             limited = Status.TIME_LIMIT in r["status"].split("/")
-            if ref is None or not r["solve_seconds"] or (limited and ref_limited):
+            solve = r["solve_seconds"]
+            if ref is None or not solve or solve != solve or (limited and ref_limited):  # none, 0 or NaN
                 ratio = "-"
             else:  # a time-limited time is a lower bound on the real one
                 bound = ">=" if ref_limited else ("<=" if limited else "")
@@ -82,8 +83,9 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
             lines.append(
                 f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | {r['status']} | "
                 f"{_fmt(r['objective'], '.6f')} | {_fmt(r['gap'], '.1e')} | {_fmt(r['solve_seconds'])} | {ratio} | "
-                f"{_fmt(r['nodes'], '.0f')} | {_fmt(floor)} | {mf} | {int(r['binaries'])} (+{int(r['encoding_binaries'])}) | "
-                f"{int(r['constraints'])} | {_fmt(r['relaxation_gap'], '.3f')} | {_fmt(r['root_gap'], '.3f')} |")
+                f"{_fmt(r['nodes'], '.0f')} | {_fmt(floor)} | {mf} | {_fmt(r['binaries'], '.0f')} "
+                f"(+{_fmt(r['encoding_binaries'], '.0f')}) | "  # no model: the translation hit the limit
+                f"{_fmt(r['constraints'], '.0f')} | {_fmt(r['relaxation_gap'], '.3f')} | {_fmt(r['root_gap'], '.3f')} |")
     if reference:
         lines.append("")
         lines.append("ratio = median solve time of the reference configuration ("

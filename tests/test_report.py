@@ -224,3 +224,25 @@ def test_the_spread_over_seeds_has_its_own_table():
     assert spread.loc["a", "widest"] == "i1" and spread.loc["a", "seeds"] == 3
     assert spread.loc["a", "max_ratio"] == pytest.approx((6.0 + 1) / (2.0 + 1))
     assert "| a | 2 | 3 | " in statistics(df) and "Spread over seeds" in statistics(df)
+
+
+def test_figures_draw_a_table_with_a_translation_stopped_by_the_limit(tmp_path, monkeypatch):
+    """A run whose Spot translation hit the limit has no model (no binaries, no rows, no solve
+    time): the figures and the summary draw it as '-' and do not stop."""
+    import importlib
+    from footstep_ltl.bench import harness
+    from footstep_ltl.bench.figures import draw_all
+    from footstep_ltl.timelimit import _timeout
+    tr = importlib.import_module("footstep_ltl.automata.translate")
+    monkeypatch.setattr(tr, "with_time_limit", lambda fn, args, limit, what, memory_limit=None: (_ for _ in ()).throw(_timeout(what, limit)))
+    tr._CACHE.clear()
+    suite = tmp_path / "t.toml"
+    quad = Path(__file__).parent / "data" / "quad.toml"
+    suite.write_text(f'name = "t"\nencodings = ["direct-tight", "product"]\ntime_limit = 20.0\n\n'
+                     f'[[cases]]\nscenario = "{quad}"\nhorizon = 5\nformula = "F R4"\n')
+    out = tmp_path / "t.csv"
+    rows = harness.run_runs(harness.load_suite(str(suite)).runs, out, quiet=True)
+    assert [r["status"] for r in rows] == ["optimal", "time_limit"] and rows[1].get("binaries") is None
+    draw_all(out, tmp_path / "fig")
+    line = next(ln for ln in (tmp_path / "fig" / "summary.md").read_text().splitlines() if "| product |" in ln)
+    assert "time_limit" in line and "- (+-)" in line and "nan" not in line
