@@ -67,15 +67,15 @@ class AutoEncoding(Encoding):
         try:
             aut = translate(formula, letters, time_limit=budget, semantics=semantics)
             sizes = {"states": aut.n_states, "transitions": aut.n_transitions}
-            states, probe_secs = aut.n_states, aut.translate_seconds
-            probe_wall, cached = aut.info.get("wall_seconds", 0.0), aut.info.get("cached", False)
+            probe_secs, probe_wall = aut.translate_seconds, aut.info.get("wall_seconds", 0.0)
+            cached = aut.info.get("cached", False)
         except TranslationTimeout:
-            sizes, states, probe_secs, probe_wall, cached = None, None, budget, budget, False
+            sizes, probe_secs, probe_wall, cached = None, budget, budget, False
         choice, reason = choose(subformulas, sizes, budget)
         facts = ENCODINGS[choice]().encode(fm, formula, translate_time_limit=translate_time_limit,
                                            semantics=semantics, **options) or {}
         facts.update(auto_choice=choice, auto_reason=reason, translate_seconds=probe_secs,
                      translate_wall_seconds=probe_wall, translation_cached=cached)
-        if states is not None:
-            facts.update(automaton_states=states)
+        if sizes is not None:
+            facts.update(automaton_states=sizes["states"])
         return facts

@@ -43,6 +43,9 @@ def _save(fig, out: Path, name: str, layout: bool = True) -> list[Path]:
 def _clock(df) -> str:
     """How the table's times count, for the axes: "CPU", "wall" or "CPU or wall" (its rows'
     ``clock``; a table written before the column existed was on SCIP's CPU clock)."""
-    from .table import row_clock
-    clocks = {row_clock(r) for r in df.to_dict("records")} or {"cpu"}
+    if "clock" in df.columns and not df["clock"].isna().any():  # with_configs read them already
+        clocks = set(df["clock"]) or {"cpu"}
+    else:
+        from .table import row_clock
+        clocks = {row_clock(r) for r in df.to_dict("records")} or {"cpu"}
     return {"cpu": "CPU", "wall": "wall"}[clocks.pop()] if len(clocks) == 1 else "CPU or wall"

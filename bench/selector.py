@@ -24,9 +24,9 @@ import math
 
 import pandas as pd
 
-from ..automata.selector import choose
+from ..automata.selector import PROBE_SECONDS, choose
 from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
-from .study import with_total_time
+from .study import automaton_encodings, product_translation, with_total_time
 
 ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
 #: the grid of :func:`fit`
@@ -49,7 +49,7 @@ def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
         d[col] = pd.to_numeric(d[col], errors="coerce")
     if "solver_seed" not in d.columns:
         d["solver_seed"] = 0
-    trans = d[d["encoding"].isin(["product", "product-relaxed"])].groupby("case")["translate_seconds"].max()
+    trans = product_translation(d)
     d = with_total_time(d)  # solve_seconds is now translation + build + solve
     d["total"] = [par_time(r) for r in d.to_dict("records")]
     wide = d.groupby(["case", "encoding"])["total"].apply(lambda s: shifted_geomean(s, TIME_SHIFT)).unstack()
@@ -68,7 +68,8 @@ def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
 
 def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
     """(time, choice) per instance of the rule with ``params`` (those of ``choose``)."""
-    probe = params.get("probe_seconds", 2.0)
+    probe = params.get("probe_seconds", PROBE_SECONDS)
+    automaton = set(automaton_encodings())
     times, choices = [], []
     for _, r in m.iterrows():
         states = r["automaton_states"]
@@ -76,7 +77,7 @@ def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
         aut = {"states": int(states), "transitions": int(r["automaton_transitions"])} if finished else None
         enc, _ = choose(int(r["formula_subformulas"]), aut, **params)
         t = float(r[enc])
-        if enc not in ("product", "product-relaxed"):
+        if enc not in automaton:
             t += min(probe, float(r["translate"])) if not pd.isna(r["translate"]) else 0.0
         times.append(t)
         choices.append(enc)

@@ -7,12 +7,12 @@
   model dashed; log scale where the measure grows.
 * :func:`fastest_figure`: for each (family, k), which encoding was fastest and by what ratio
   over the runner-up.
-
-Times compared here are a run's total (translation + build + solve, :func:`with_total_time`):
-the product encodings pay for Spot's translation, which the solve time alone hides.
 * :func:`findings`: per family and model, the pairwise comparisons over the family's
   instances (:func:`footstep_ltl.bench.stats.pairwise`: ratio of shifted geometric means and
   Wilcoxon's signed-rank test over instances) and the sizes that explain them.
+
+Times compared here are a run's total (translation + build + solve, :func:`with_total_time`):
+the product encodings pay for Spot's translation, which the solve time alone hides.
 """
 from __future__ import annotations
 
@@ -60,14 +60,25 @@ def parse(df: pd.DataFrame) -> pd.DataFrame | None:
     return out
 
 
+def automaton_encodings() -> list[str]:
+    """The encodings built on Spot's automaton (their class's variable group ``automaton``)."""
+    from ..encodings.base import ENCODINGS
+    return [n for n, cls in ENCODINGS.items() if cls.group == "automaton"]
+
+
+def product_translation(d: pd.DataFrame) -> pd.Series:
+    """Per case, the time of Spot's translation: the largest over the automaton encodings' rows
+    (one of them computed it; another run in the same process reused it from the cache at 0 s)."""
+    return d[d["encoding"].isin(automaton_encodings())].groupby("case")["translate_seconds"].max()
+
+
 def with_total_time(d: pd.DataFrame) -> pd.DataFrame:
     """``d`` with ``solve_seconds`` replaced by the run's total time, translation + build +
-    solve (what a user waits for), the statistics' time from here on. A product-relaxed row
-    that reused the product's translation (cached in the process) gets the product's."""
+    solve (what a user waits for), the statistics' time from here on. An automaton encoding's
+    row gets its case's translation (:func:`product_translation`), cached or not."""
     d = d.copy()
-    prod = d["encoding"].isin(["product", "product-relaxed"])
-    trans = d[prod].groupby("case")["translate_seconds"].max()
-    t = d["translate_seconds"].fillna(0.0).where(~prod, d["case"].map(trans).fillna(0.0))
+    prod = d["encoding"].isin(automaton_encodings())
+    t = d["translate_seconds"].fillna(0.0).where(~prod, d["case"].map(product_translation(d)).fillna(0.0))
     d["solve_seconds"] = d["solve_seconds"].fillna(0.0) + d["build_seconds"].fillna(0.0) + t
     return d
 
@@ -220,7 +231,7 @@ def sizes(df: pd.DataFrame) -> pd.DataFrame:
     return d.groupby(["family", "k"], sort=False)[cols].max().reset_index()
 
 
-def _pivot_md(tab: pd.DataFrame, value: str, fams, ks, fmt) -> list[str]:
+def _pivot_md(tab: pd.DataFrame, fams, ks, fmt) -> list[str]:
     lines = ["| family | " + " | ".join(f"k = {k}" for k in ks) + " |",
              "|---|" + "---|" * len(ks)]
     for fam in fams:
@@ -242,7 +253,7 @@ def markdown(df: pd.DataFrame) -> str:
     out = ["## Sizes", "", "Distinct subformulas / minimal DFA states (blank: Spot's translation did "
            "not finish within the time limit).", ""]
     sz = sizes(df)
-    out += _pivot_md(sz, "", fams, ks, lambda r: f"{int(r['formula_subformulas'])} / "
+    out += _pivot_md(sz, fams, ks, lambda r: f"{int(r['formula_subformulas'])} / "
                      + ("" if pd.isna(r.get("automaton_states")) else f"{int(r['automaton_states'])}"))
     tab = fastest(df)
     for head in [h for h in HEADING_STYLE if h in set(tab["heading"])]:
@@ -252,7 +263,7 @@ def markdown(df: pd.DataFrame) -> str:
                 "solve) over the "
                 "(family, k)'s instances (each the mean over its seeds), and the runner-up's time "
                 "over it (both + 1 s).", ""]
-        out += _pivot_md(t, "", fams, ks, lambda r: f"{r['fastest']} {r['ratio']:.2f}")
+        out += _pivot_md(t, fams, ks, lambda r: f"{r['fastest']} {r['ratio']:.2f}")
     fnd = findings(df)
     out += ["", "## Pairs per family", "",
             "Over the family's instances (all k, both variants; each the mean over its seeds): ratio "
