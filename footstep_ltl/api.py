@@ -25,12 +25,13 @@ from .warmstart import wanted
 from .families import size as formula_size
 from .tolerances import IMPROVEMENT_EPS
 
-#: Spot's time per translation (and per trace check) when the run has no time limit
+#: Spot's time per translation when the run has no time limit, and the trace check's own
+#: bound: the check of a plan runs after the search with this many seconds (or the run's
+#: ``translate_time_limit``) whatever the search left of the budget, so that a plan found at
+#: the limit is checked like any other
 DEFAULT_TRANSLATE_LIMIT = 60.0
-#: the verifier's trace check runs even when the run's budget is spent, with at least this
-#: many seconds (a plan is never reported unchecked); and a part left with less than
-#: SKIP_BELOW seconds of the budget (the relaxation) is not started
-CHECK_GRACE, SKIP_BELOW = 1.0, 0.05
+#: a part left with less than SKIP_BELOW seconds of the budget (the relaxation) is not started
+SKIP_BELOW = 0.05
 
 
 def encoding_groups() -> set[str]:
@@ -143,8 +144,8 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
 
     ``time_limit`` bounds the whole call: Spot's translation, the build, the warm start and the
     solve, the trace checks and the relaxation share it, each getting what the parts before it
-    left (the trace check at least CHECK_GRACE seconds; the floor and the polish are not
-    bounded), on the solver's clock (the row's ``clock``: "cpu" or "wall", SCIP's
+    left (the floor and the polish are not bounded; the trace checks of the plans have their
+    own bound, ``translate_time_limit`` or DEFAULT_TRANSLATE_LIMIT), on the solver's clock (the row's ``clock``: "cpu" or "wall", SCIP's
     ``timing/clocktype``; :class:`footstep_ltl.timelimit.Budget`).
     ``run_seconds`` is the call's CPU time, ``run_wall_seconds`` its wall time; the parts' own
     columns (translate, build, warm start, solve, verify, polish, relaxation) say where it went.
@@ -159,6 +160,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         limit = translate_time_limit if translate_time_limit is not None else (
             left if left is not None else DEFAULT_TRANSLATE_LIMIT)
         return limit if left is None else min(limit, left)
+    check_limit = translate_time_limit if translate_time_limit is not None else DEFAULT_TRANSLATE_LIMIT
     row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
            "horizon": scenario.horizon,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
@@ -182,7 +184,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     res = _solve_from(inst, solver, left, settings, ws, seed)
     row["solver_seed"] = seed
     row.update({k: res.extra.get(k) for k in EFFORT_COLUMNS})
-    row.update(anytime_row(inst, semantics, res, ws, spot_limit(CHECK_GRACE)))
+    row.update(anytime_row(inst, semantics, res, ws, check_limit))
     row.update(status=res.status, objective=res.objective, dual_bound=res.dual_bound, gap=res.gap,
                solve_seconds=res.solve_seconds + (ws.seconds if ws else 0.0), nodes=res.nodes,
                root_bound=res.root_bound,
@@ -194,7 +196,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         t0 = time.perf_counter()
         poses, trace, feet = extract_plan(inst.fm, res.values)
         chk = verify(scenario, inst.formula, poses, trace, res.objective, feet, semantics,
-                     spot_limit(CHECK_GRACE), optimal=res.status == Status.OPTIMAL)
+                     check_limit, optimal=res.status == Status.OPTIMAL)
         row.update(trace=trace, feet=feet, trace_ok=chk["trace_ok"], plan_ok=chk["plan_ok"],
                    footsteps=[list(p) for p in poses], objective_check=chk["objective_check"],
                    verify_seconds=time.perf_counter() - t0)

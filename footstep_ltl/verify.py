@@ -9,10 +9,11 @@ through Spot's DFA for the formula.
 from __future__ import annotations
 
 import math
+import time
 
 from . import formula as fl
 from .errors import TranslationTimeout
-from .timelimit import with_time_limit
+from .timelimit import _timeout, with_time_limit
 from .tolerances import SEGMENT_TOL, VERIFY_OBJ_RTOL, VERIFY_ONEHOT_TOL, VERIFY_TOL
 
 # The checker's own copy of the model's data, written from the LTL paper's tables of the
@@ -149,9 +150,14 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
     ev = fl.holds(formula, trace, feet, semantics)
     letters = fl.alphabet(regions, formula)
     w = fl.word(trace, feet, letters)
+    failed = (str(formula), semantics)
+    if translate_time_limit is not None and _IMPOSSIBLE.get(failed, (-1.0,))[0] >= translate_time_limit:
+        return False, [f"trace check by automaton impossible: {_IMPOSSIBLE[failed][1]}"]
     try:
         aut_ok = spot_accepts(formula, w, letters, semantics, translate_time_limit)
     except TranslationTimeout as exc:
+        if translate_time_limit is not None:
+            _IMPOSSIBLE[failed] = (translate_time_limit, str(exc))
         return False, [f"trace check by automaton impossible: {exc}"]
     if not ev:
         errors.append(f"trace violates the formula ({semantics} evaluator)")
@@ -168,6 +174,10 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
 #: verdicts of check_trace by (formula, trace, feet, regions, semantics): deterministic, so a
 #: plan with the same trace as an earlier one is not checked again
 _TRACE_CACHE: dict = {}
+#: (formula, semantics) -> (limit, message) of a trace check that Spot did not finish: its
+#: time goes to translating the formula, whatever the word, so a later check of the same
+#: formula within no more time is not tried again (an incumbent after another)
+_IMPOSSIBLE: dict = {}
 
 
 ALIVE = "__alive"
@@ -175,14 +185,41 @@ ALIVE = "__alive"
 MEMORY_LIMIT = 2 * 1024 ** 3
 
 
+#: Spot's translation options for the trace check, tried in this order, each in its own
+#: bounded process: ``("low", "any")`` skips Spot's automaton reductions (a word is checked
+#: as well against a large automaton) and is the fastest on most formulas (ccj-alpha at
+#: k = 8: 0.02 s, where "high" needs 68 s), but not on all (fair visit at k = 8: 43 s, where
+#: "high" needs 17 s); so it gets QUICK_SECONDS and Spot's default the rest of the limit
+CHECK_OPTIONS = (("low", "any"), ())
+#: seconds of the trace check's limit for its first translation option
+QUICK_SECONDS = 2.0
+
+
 def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None = 60.0) -> bool:
     """Spot's own verdict on the word ``w`` (a list of letters): the lasso word intersected with
-    Spot's automaton for the formula, in a process bounded by ``time_limit`` (None: no bound)."""
-    return with_time_limit(_spot_accepts_now, (str(formula), w, letters, semantics), time_limit,
-                           "checking the trace", memory_limit=MEMORY_LIMIT)
+    Spot's automaton for the formula, in a process bounded by ``time_limit`` in all (None: no
+    bound), first with Spot's fastest translation for QUICK_SECONDS, then with its default."""
+    args = (str(formula), w, letters, semantics)
+    if time_limit is None and MEMORY_LIMIT is None:
+        return _spot_accepts_now(*args)
+    start = time.perf_counter()
+    quick = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit / 2)
+    try:
+        return with_time_limit(_spot_accepts_now, args + (CHECK_OPTIONS[0],), quick,
+                               "checking the trace", memory_limit=MEMORY_LIMIT)
+    except TranslationTimeout:
+        pass
+    rest = None if time_limit is None else max(time_limit - (time.perf_counter() - start), quick)
+    try:
+        return with_time_limit(_spot_accepts_now, args + (CHECK_OPTIONS[1],), rest,
+                               "checking the trace", memory_limit=MEMORY_LIMIT)
+    except TranslationTimeout as exc:
+        if getattr(exc, "seconds", None) is None:  # the memory limit: its own message
+            raise
+        raise _timeout("checking the trace", time_limit) from None
 
 
-def _spot_accepts_now(text, w, letters, semantics) -> bool:
+def _spot_accepts_now(text, w, letters, semantics, options=()) -> bool:
     import spot
     formula = spot.formula(text)
     props = sorted({p for a in letters for p in a} | set(fl.atoms(formula)))
@@ -192,11 +229,11 @@ def _spot_accepts_now(text, w, letters, semantics) -> bool:
 
     if semantics == "stutter":
         text = "; ".join([cube(a) for a in w[:-1]] + [f"cycle{{{cube(w[-1])}}}"])
-        aut = spot.translate(formula)
+        aut = spot.translate(formula, *options)
     else:
         dead = " & ".join([f"!{p}" for p in props] + [f"!{ALIVE}"])
         text = "; ".join([cube(a, [ALIVE]) for a in w] + [f"cycle{{{dead}}}"])
-        aut = spot.translate(spot.from_ltlf(formula, ALIVE))
+        aut = spot.translate(spot.from_ltlf(formula, ALIVE), *options)
     return bool(spot.parse_word(text).as_automaton().intersects(aut))
 
 

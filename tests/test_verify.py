@@ -66,3 +66,38 @@ def test_theta_at_its_range_end_within_the_tolerance_is_checked_not_crashed(quad
         errs = check_geometry(quad, bad, row["trace"])
         assert ok or any("outside [" in e for e in errs)
         assert not any("outside [" in e for e in errs) if ok else True
+
+
+def test_trace_check_finishes_where_spots_default_translation_is_slow():
+    """ccj-alpha at k = 7: Spot's default translation of the formula takes about 10 s here,
+    its reduction-free one 0.02 s; the check tries the fast one first, so a plan's trace is
+    checked (accepted and rejected alike) within a 3 s limit."""
+    from footstep_ltl import verify as vf
+    from footstep_ltl.bench.generators.families import locations
+    from footstep_ltl.families import family
+    locs = locations(7)
+    f = spot.formula(family("ccj-alpha").formula(7, locs))
+    a, b = locs[1::2], locs[0::2]
+    good = a[1:8] + b[1:8]
+    for trace, expected in ((good, True), (good[:-1] + [b[0]], False)):
+        vf._TRACE_CACHE.clear()
+        ok, errors = vf.check_trace(f, trace, locs, None, "ltlf", 3.0)
+        assert ok is expected and not any("impossible" in e for e in errors), errors
+
+
+def test_the_trace_check_has_its_own_bound_not_what_the_search_left(quad, monkeypatch):
+    """A plan found when the run's budget is nearly spent is checked with the full bound of a
+    trace check (DEFAULT_TRANSLATE_LIMIT), not with the seconds the search left over."""
+    seen = []
+    real = api.verify
+
+    def spy(*args, **kw):
+        seen.append(args[7] if len(args) > 7 else kw.get("translate_time_limit"))
+        return real(*args, **kw)
+    monkeypatch.setattr(api, "verify", spy)
+    row = api.solve(quad.with_(formula="R1 U R2"), "direct-tight", time_limit=5.0, relaxation=False)
+    assert row["status"] == "optimal" and row["plan_ok"]
+    assert seen and all(limit == api.DEFAULT_TRANSLATE_LIMIT for limit in seen), seen
+    row = api.solve(quad.with_(formula="R1 U R2"), "direct-tight", time_limit=5.0, relaxation=False,
+                    translate_time_limit=7.0)
+    assert seen[-1] == 7.0
