@@ -220,6 +220,42 @@ def findings(df: pd.DataFrame) -> pd.DataFrame:
     return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
 
 
+#: the study's question, stated before the run: the strongest direct encoding against the
+#: strongest product encoding (the two without added binaries)
+HEADLINE = ("direct-tight", "product-relaxed")
+
+
+def headline(df: pd.DataFrame, pair=HEADLINE) -> pd.DataFrame:
+    """Per model and family, ``pair`` = (a, b) over the family's instances: the ratio of b's
+    shifted geometric mean time over a's (above 1: a is faster), Wilcoxon's p, Holm's p over the
+    model's families (one test per family: the family of tests the Findings draw on), the
+    faster one where Holm's p < 0.05, and the k at which each was the fastest of all encodings."""
+    fnd = findings(df)
+    if not len(fnd):
+        return pd.DataFrame()
+    a, b = pair
+    fast = fastest(df)
+    rows = []
+    for (head, fam), f in fnd.groupby(["heading", "family"], sort=False):
+        hit = f[((f["a"] == a) & (f["b"] == b)) | ((f["a"] == b) & (f["b"] == a))]
+        if not len(hit):
+            continue
+        r = hit.iloc[0]
+        ratio = r["ratio"] if r["a"] == a else 1.0 / r["ratio"]
+        wins = fast[(fast["heading"] == head) & (fast["family"] == fam)]
+        rows.append({"heading": head, "family": fam, "instances": int(r["instances"]),
+                     "ratio": float(ratio), "p": float(r["p"]),
+                     **{f"fastest_k[{e}]": ",".join(str(k) for k in wins.loc[wins["fastest"] == e, "k"])
+                        for e in pair}})
+    out = pd.DataFrame(rows)
+    out["p_holm"] = np.nan
+    for head, g in out.groupby("heading"):
+        out.loc[g.index, "p_holm"] = stats.holm(g["p"].to_numpy())
+    out["faster"] = [(a if r.ratio > 1 else b) if r.p_holm < 0.05 else "neither"
+                     for r in out.itertuples()]
+    return out
+
+
 STUDY_FIGURES = (growth_figures, fastest_figure)
 
 
@@ -264,6 +300,19 @@ def markdown(df: pd.DataFrame) -> str:
                 "(family, k)'s instances (each the mean over its seeds), and the runner-up's time "
                 "over it (both + 1 s).", ""]
         out += _pivot_md(t, fams, ks, lambda r: f"{r['fastest']} {r['ratio']:.2f}")
+    hl = headline(df)
+    a, b = HEADLINE
+    out += ["", f"## {a} against {b}", "",
+            f"Per family, over its instances (all k, both variants; each the mean over its seeds): "
+            f"{b}'s shifted geometric mean time over {a}'s (above 1: {a} is faster), Wilcoxon's "
+            f"signed-rank p, Holm's p over the model's families, the faster where Holm's p < 0.05, "
+            f"and the k at which each was the fastest of all encodings.", "",
+            f"| model | family | instances | ratio | p | Holm p | faster | {a} fastest at k | "
+            f"{b} fastest at k |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in hl.to_dict("records"):
+        out.append(f"| {r['heading']} | {r['family']} | {r['instances']} | {r['ratio']:.2f} | "
+                   f"{r['p']:.2g} | {r['p_holm']:.2g} | {r['faster']} | {r[f'fastest_k[{a}]']} | "
+                   f"{r[f'fastest_k[{b}]']} |")
     fnd = findings(df)
     out += ["", "## Pairs per family", "",
             "Over the family's instances (all k, both variants; each the mean over its seeds): ratio "

@@ -178,3 +178,26 @@ def test_the_fastest_encoding_is_judged_on_the_instances_every_encoding_ran():
     tab = study.fastest(pd.DataFrame(rows))
     assert len(tab) == 1 and tab.iloc[0]["instances"] == 1
     assert tab.iloc[0]["fastest"] in ("product", "product-relaxed")
+
+
+@pytest.mark.fast
+def test_the_headline_pair_names_the_faster_only_where_holms_p_allows():
+    """Family 'visit': direct-tight 5x faster on every one of 8 instances (Wilcoxon p = 0.008);
+    family 'window': the two alike up to noise. Holm over the two families keeps visit's win
+    (0.016 < 0.05) and calls window 'neither'; with a third of the instances visit's
+    p (0.25) is not significant either."""
+    def table(n):
+        rows = []
+        for k in range(1, n + 1):
+            for fam, dt, pr in (("visit", 1.0, 5.0), ("window", 2.0, 2.0 + (0.3 if k % 2 else -0.3))):
+                case = f"{fam}-k{k}-feasible-fixed-N{k + 5}"
+                for enc, t in (("direct", 2 * dt), ("direct-tight", dt), ("product", pr),
+                               ("product-relaxed", pr)):
+                    rows.append(_row(case, enc, t))
+        return pd.DataFrame(rows)
+    hl = study.headline(table(8)).set_index("family")
+    assert hl.loc["visit", "faster"] == "direct-tight" and hl.loc["visit", "ratio"] == pytest.approx(5.0)
+    assert hl.loc["visit", "p_holm"] < 0.05 and hl.loc["window", "faster"] == "neither"
+    assert hl.loc["visit", "fastest_k[direct-tight]"] == "1,2,3,4,5,6,7,8"
+    assert study.headline(table(3)).set_index("family").loc["visit", "faster"] == "neither"
+    assert "direct-tight against product-relaxed" in study.markdown(table(8))
