@@ -25,7 +25,8 @@ from ..encodings.base import ENCODINGS, Encoding
 from ..errors import TranslationTimeout
 from .translate import translate
 
-#: seconds of Spot's translation the rule may spend to learn the automaton's size
+#: seconds of Spot's translation the rule may spend to learn the automaton's size (0: none,
+#: the rule is then its fallback)
 PROBE_SECONDS = 2.0
 #: the automaton's size the rule reads: "states" or "transitions"
 FEATURE = "states"
@@ -35,13 +36,26 @@ PER_SUBFORMULA = 1.0
 #: the encoding chosen for a small automaton, and otherwise
 AUTOMATON_CHOICE = "product-relaxed"
 FALLBACK = "direct-tight"
+#: the rule's parameters per base model (the scenario's ``heading``), fitted by
+#: ``footstep-ltl auto-fit`` on the encoding study's table; a model not named here gets the
+#: module's defaults above
+RULES: dict[str, dict] = {}
+
+
+def rule_for(heading: str) -> dict:
+    """The parameters of :func:`choose` for a scenario of this ``heading``."""
+    return {"probe_seconds": PROBE_SECONDS, "per_subformula": PER_SUBFORMULA, "feature": FEATURE,
+            "automaton_choice": AUTOMATON_CHOICE, "fallback": FALLBACK, **RULES.get(heading, {})}
 
 
 def choose(formula_subformulas: int, automaton: dict | None, probe_seconds: float = PROBE_SECONDS,
            per_subformula: float = PER_SUBFORMULA, feature: str = FEATURE,
            automaton_choice: str = AUTOMATON_CHOICE, fallback: str = FALLBACK) -> tuple[str, str]:
     """(encoding, reason) by the rule of the module docstring; ``automaton`` is {"states": n,
-    "transitions": m}, or None when the translation did not finish within the probe."""
+    "transitions": m}, or None when the translation did not finish within the probe (or the
+    rule has no probe)."""
+    if probe_seconds <= 0:
+        return fallback, "the rule does not translate"
     if automaton is None:
         return fallback, f"no automaton within {probe_seconds:g} s"
     size = automaton[feature]
@@ -63,15 +77,19 @@ class AutoEncoding(Encoding):
     def encode(self, fm, formula, translate_time_limit=None, semantics="ltlf", **options) -> dict:
         subformulas = fl.size(str(formula))["formula_subformulas"]
         letters = fl.alphabet(fm.scenario.region_names, formula)
-        budget = PROBE_SECONDS if translate_time_limit is None else min(PROBE_SECONDS, translate_time_limit)
+        rule = rule_for(fm.scenario.heading)
+        probe = rule["probe_seconds"]
+        budget = probe if translate_time_limit is None else min(probe, translate_time_limit)
+        sizes, probe_secs, probe_wall, cached = None, 0.0, 0.0, False
         try:
-            aut = translate(formula, letters, time_limit=budget, semantics=semantics)
-            sizes = {"states": aut.n_states, "transitions": aut.n_transitions}
-            probe_secs, probe_wall = aut.translate_seconds, aut.info.get("wall_seconds", 0.0)
-            cached = aut.info.get("cached", False)
+            if budget > 0:
+                aut = translate(formula, letters, time_limit=budget, semantics=semantics)
+                sizes = {"states": aut.n_states, "transitions": aut.n_transitions}
+                probe_secs, probe_wall = aut.translate_seconds, aut.info.get("wall_seconds", 0.0)
+                cached = aut.info.get("cached", False)
         except TranslationTimeout:
             sizes, probe_secs, probe_wall, cached = None, budget, budget, False
-        choice, reason = choose(subformulas, sizes, budget)
+        choice, reason = choose(subformulas, sizes, **{**rule, "probe_seconds": budget})
         facts = ENCODINGS[choice]().encode(fm, formula, translate_time_limit=translate_time_limit,
                                            semantics=semantics, **options) or {}
         facts.update(auto_choice=choice, auto_reason=reason, translate_seconds=probe_secs,

@@ -30,7 +30,7 @@ from .study import automaton_encodings, product_translation, with_total_time
 
 ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
 #: the grid of :func:`fit`
-GRID = {"probe_seconds": (0.5, 1.0, 2.0, 5.0),
+GRID = {"probe_seconds": (0.0, 0.5, 1.0, 2.0, 5.0),
         "feature": ("states", "transitions"),
         "per_subformula": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, math.inf),
         "automaton_choice": ("product", "product-relaxed"),
@@ -59,11 +59,20 @@ def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
                                   automaton_transitions=("automaton_transitions", "max"))
     limits = d.groupby("case")["time_limit"].max()
     out = wide.join(feats)
+    out["heading"] = headings(d).reindex(out.index)
     out["translate"] = trans.reindex(out.index)
     # a translation that did not finish: no automaton, the product rows at their limit
     unfinished = out["automaton_states"].isna()
     out.loc[unfinished, "translate"] = limits.reindex(out.index)[unfinished]
     return out
+
+
+def headings(d: pd.DataFrame) -> pd.Series:
+    """Per case, the base model: the rows' ``heading``, else the one the ``families``
+    generator's case name states, else "free" (every scenario's default)."""
+    col = d["heading"] if "heading" in d.columns else pd.Series(index=d.index, dtype=object)
+    named = d["case"].str.extract(r"-(fixed|free)-N\d+$")[0]
+    return col.fillna(named).fillna("free").groupby(d["case"]).first()
 
 
 def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
@@ -98,6 +107,57 @@ def measure(m: pd.DataFrame, **params) -> dict:
             "rule_over_sbs": rule / sgm[sbs], "choices": choice.value_counts().to_dict(), "params": params}
 
 
+def fit_by_model(m: pd.DataFrame, grid: dict = GRID) -> dict:
+    """The rule fitted for each base model (``heading``) on its instances: {"rules": {heading:
+    params}, "fits": {heading: fit}, and the measure of the combined rule over all of ``m``}."""
+    fits = {h: fit(g, grid) for h, g in m.groupby("heading", sort=True)}
+    times = pd.concat([rule_times(m[m["heading"] == h], **f["params"])[0] for h, f in fits.items()])
+    res = measure(m, **next(iter(fits.values()))["params"])  # SBS and VBS over every instance
+    rule = shifted_geomean(times, TIME_SHIFT)
+    gap = res["sbs_time"] - res["vbs_time"]
+    res.update(rule_time=rule, closed=(res["sbs_time"] - rule) / gap if gap > 0 else math.nan,
+               rule_over_sbs=rule / res["sbs_time"], params={h: f["params"] for h, f in fits.items()},
+               choices={h: f["choices"] for h, f in fits.items()})
+    return {"rules": res["params"], "fits": fits, **res}
+
+
+def reproducible(df: pd.DataFrame, encodings=ENCODINGS) -> dict | None:
+    """How much of the SBS-VBS gap is the instances' and how much the seeds' noise: on the
+    instances run with several seeds, the encoding fastest on the other seeds, timed on the
+    held-out one (every seed held out once), against the single best and the held-out seed's
+    own virtual best; None without two seeds. A selector can close at most about this share."""
+    d = df[df["encoding"].isin(encodings)].copy()
+    for col in ("translate_seconds", "build_seconds", "solve_seconds", "time_limit"):
+        d[col] = pd.to_numeric(d[col], errors="coerce")
+    d = with_total_time(d)
+    d["total"] = [par_time(r) for r in d.to_dict("records")]
+    w = d.pivot_table(index=["case", "solver_seed"], columns="encoding", values="total", aggfunc="mean")
+    w = w.dropna(subset=[e for e in encodings if e in w.columns])
+    seeds = sorted(w.index.get_level_values(1).unique())
+    if len(seeds) < 2:
+        return None
+    logs = {"sbs": [], "vbs": [], "oracle": []}
+    lw = (w + TIME_SHIFT).apply(lambda c: c.map(math.log))
+    for s in seeds:
+        test = lw.xs(s, level=1)
+        train = lw[lw.index.get_level_values(1) != s].groupby(level=0).mean()
+        cases = test.index.intersection(train.index)
+        if not len(cases):
+            continue
+        test, train = test.loc[cases], train.loc[cases]
+        sbs = train.mean().idxmin()  # the single best on the other seeds
+        pick = train.idxmin(axis=1)
+        logs["sbs"] += list(test[sbs])
+        logs["vbs"] += list(test.min(axis=1))
+        logs["oracle"] += [test.at[c, pick[c]] for c in cases]
+    t = {k: math.exp(sum(v) / len(v)) - TIME_SHIFT for k, v in logs.items() if v}
+    if len(t) < 3:
+        return None
+    gap = t["sbs"] - t["vbs"]
+    return {"runs": len(logs["sbs"]), "sbs_time": t["sbs"], "vbs_time": t["vbs"], "oracle_time": t["oracle"],
+            "closed": (t["sbs"] - t["oracle"]) / gap if gap > 0 else math.nan}
+
+
 def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
     """The parameters of the grid with the least shifted geometric mean over ``m``'s instances
     (ties: the first in grid order), measured (:func:`measure`)."""
@@ -109,6 +169,23 @@ def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
         if best is None or res["rule_time"] < best["rule_time"]:
             best = res
     return best
+
+
+def render_models(res: dict, rep: dict | None = None) -> str:
+    """:func:`fit_by_model`'s result: each model's fit, the combined rule, and (with ``rep``,
+    :func:`reproducible`'s result) the share of the gap a per-instance oracle reproduces."""
+    out = []
+    for h, f in res["fits"].items():
+        out += [f"[{h} heading]", render(f)]
+    out += ["[both models, each its own rule]",
+            f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
+            f"closes {res['closed']:.2f} of the gap ({res['rule_over_sbs']:.3f} x SBS)",
+            f"RULES = {res['rules']}"]
+    if rep:
+        out.append(f"[seeds held out, {rep['runs']} runs] SBS {rep['sbs_time']:.3f}, VBS {rep['vbs_time']:.3f}, "
+                   f"per-instance oracle from the other seeds {rep['oracle_time']:.3f}: closes "
+                   f"{rep['closed']:.2f} of the gap")
+    return "\n".join(out)
 
 
 def render(res: dict) -> str:

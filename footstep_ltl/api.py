@@ -162,7 +162,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         return limit if left is None else min(limit, left)
     check_limit = translate_time_limit if translate_time_limit is not None else DEFAULT_TRANSLATE_LIMIT
     row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
-           "horizon": scenario.horizon,
+           "horizon": scenario.horizon, "heading": scenario.heading,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
            "warm_start": warm_start, "clock": clock}
     try:

@@ -514,12 +514,13 @@ def cmd_reach(args) -> int:
 
 
 def cmd_auto_fit(args) -> int:
-    from .bench.selector import fit, matrix, render
+    from .bench.selector import fit_by_model, matrix, render_models, reproducible
     from .bench.table import read_checked
-    m = matrix(read_checked(args.table))
+    df = read_checked(args.table)
+    m = matrix(df)
     if not len(m):
         raise InputError(f"{args.table}: no instance that every encoding ran")
-    print(render(fit(m)))
+    print(render_models(fit_by_model(m), reproducible(df)))
     return 0
 
 

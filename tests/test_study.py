@@ -104,6 +104,7 @@ def test_auto_falls_back_when_the_automaton_takes_longer_than_its_probe(monkeypa
     import importlib
     tr = importlib.import_module("footstep_ltl.automata.translate")
     monkeypatch.setattr(auto, "PROBE_SECONDS", 0.05)
+    monkeypatch.setattr(auto, "RULES", {})
     monkeypatch.setattr(tr, "_CACHE", {})
     # a formula whose minimal DFA takes Spot seconds (the catalogue's strict ordered visit, 5 stones)
     from footstep_ltl.bench.generators.families import lanes, locations
@@ -201,3 +202,42 @@ def test_the_headline_pair_names_the_faster_only_where_holms_p_allows():
     assert hl.loc["visit", "fastest_k[direct-tight]"] == "1,2,3,4,5,6,7,8"
     assert study.headline(table(3)).set_index("family").loc["visit", "faster"] == "neither"
     assert "direct-tight against product-relaxed" in study.markdown(table(8))
+
+
+@pytest.mark.fast
+def test_each_model_gets_its_own_rule_and_a_rule_without_probe_costs_nothing():
+    """Fixed heading: direct always 1 s, the products 3 s: the best rule never translates
+    (a probe would only add its time). Full model: the products fast where the automaton is
+    small. The combined rule is the virtual best."""
+    rows = []
+    for i in range(3):
+        for enc in selector.ENCODINGS:
+            d = enc.startswith("direct")
+            rows.append(_row(f"visit-k{i + 1}-feasible-fixed-N9", enc, 1.0 if d else 3.0, states=40))
+            rows.append(_row(f"visit-k{i + 1}-feasible-free-N9", enc, 4.0 if d else 1.0, states=3))
+    m = selector.matrix(pd.DataFrame(rows))
+    assert set(m["heading"]) == {"fixed", "free"}
+    res = selector.fit_by_model(m)
+    assert res["rules"]["fixed"]["probe_seconds"] == 0.0 and res["rules"]["fixed"]["fallback"] == "direct"
+    assert res["rules"]["free"]["automaton_choice"] in ("product", "product-relaxed")
+    assert res["rule_time"] == pytest.approx(res["vbs_time"]) and res["closed"] == pytest.approx(1.0)
+    assert auto.choose(5, None, probe_seconds=0.0, fallback="direct") == ("direct", "the rule does not translate")
+    assert "RULES = " in selector.render_models(res)
+
+
+@pytest.mark.fast
+def test_the_reproducible_share_tells_seed_noise_from_instance_differences():
+    """Two seeds per instance. When the fastest encoding on an instance is the seed's luck
+    (direct and product swap from seed to seed), an oracle chosen on the other seed closes
+    none of the gap (it picks the slow one every time); when it belongs to the instance, all."""
+    def table(noise):
+        rows = []
+        for c in range(4):
+            for seed in (0, 1):
+                for enc in selector.ENCODINGS:
+                    fast = enc.startswith("direct") == ((c % 2 == 0) if not noise else (seed == 0))
+                    rows.append(_row(f"case{c}", enc, 1.0 if fast else 5.0, seed=seed))
+        return pd.DataFrame(rows)
+    assert selector.reproducible(table(noise=False))["closed"] == pytest.approx(1.0)
+    assert selector.reproducible(table(noise=True))["closed"] <= 0.0
+    assert selector.reproducible(table(False)[lambda d: d["solver_seed"] == 0]) is None
