@@ -37,9 +37,17 @@ PER_SUBFORMULA = 1.0
 AUTOMATON_CHOICE = "product-relaxed"
 FALLBACK = "direct-tight"
 #: the rule's parameters per base model (the scenario's ``heading``), fitted by
-#: ``footstep-ltl auto-fit`` on the encoding study's table; a model not named here gets the
-#: module's defaults above
-RULES: dict[str, dict] = {}
+#: ``footstep-ltl auto-fit results/encoding-study.csv`` (236 instances): under the fixed
+#: heading no rule beat ``direct`` alone (so the rule does not translate); under the full model
+#: product-relaxed when the minimal DFA has at most 1.5 states per distinct subformula
+#: (2.297 s against the single best's 2.478 s, shifted geometric means). A model not named
+#: here gets the module's defaults above
+RULES: dict[str, dict] = {
+    "fixed": {"probe_seconds": 0.0, "feature": "states", "per_subformula": 0.25,
+              "automaton_choice": "product", "fallback": "direct"},
+    "free": {"probe_seconds": 5.0, "feature": "states", "per_subformula": 1.5,
+             "automaton_choice": "product-relaxed", "fallback": "direct-tight"},
+}
 
 
 def rule_for(heading: str) -> dict:

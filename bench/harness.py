@@ -276,6 +276,7 @@ def _meta(run: Run, start: str, where: dict, applied: bool | None) -> dict:
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat, "instance_digest": run.instance_digest,
             **where}
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
+                solver_seed=run.solver_seed,
                 solver_name=run.solver, settings=str(run.settings or {}), settings_applied=applied,
                 scenario_data=run.scenario_data, command=run.command)
     return meta

@@ -164,7 +164,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
            "horizon": scenario.horizon, "heading": scenario.heading,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
-           "warm_start": warm_start, "clock": clock}
+           "warm_start": warm_start, "clock": clock, "solver_seed": seed}
     try:
         inst = build(scenario, encoding, formulation, spot_limit(), semantics)
     except TranslationTimeout as exc:

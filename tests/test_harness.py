@@ -416,3 +416,20 @@ horizons = [6, 7, 8, 9, 10]
     have = done_keys(out)
     todo = [r for r in harness.load_suite(str(suite)).runs if r.key() not in have]
     assert len(todo) == total - len(df) and not df.duplicated(["case", "encoding"]).any()
+
+
+def test_a_run_whose_translation_hit_the_limit_is_done_for_resume(tmp_path):
+    """A product run whose Spot translation exceeds the limit ends before the solver: its row
+    still carries the run's key (the solver seed among it), so --resume does not run it again
+    and add the same row once more."""
+    (tmp_path / "s.toml").write_text(
+        'name = "t"\nencodings = ["product"]\ntime_limit = 0.5\nseeds = 2\n'
+        '[[cases]]\ngenerator = "families"\nfamily = "strict-ordered-visit"\nk = 5\n'
+        'heading = "fixed"\nvariant = "feasible"\n')
+    suite = harness.load_suite(str(tmp_path / "s.toml"))
+    out = tmp_path / "t.csv"
+    rows = harness.run_runs(suite.runs, out, quiet=True)
+    assert [r["status"] for r in rows] == ["time_limit"] * 2 and all("translation" in r["message"] for r in rows)
+    assert sorted(r["solver_seed"] for r in rows) == sorted(r.solver_seed for r in suite.runs)
+    assert harness.run_runs(harness.load_suite(str(tmp_path / "s.toml")).runs, out, resume=True, quiet=True) == []
+    assert len(read(out)) == 2
