@@ -167,7 +167,9 @@ def test_the_time_limit_bounds_the_whole_run(capsys):
     assert row["run_seconds"] == pytest.approx(used, abs=0.2)
     parts = sum(row.get(k) or 0.0 for k in ("translate_seconds", "build_seconds", "solve_seconds",
                                              "verify_seconds", "polish_seconds", "relaxation_seconds"))
-    assert parts <= row["run_seconds"] + 0.05 and row["relaxation_seconds"] < 0.5
+    # the parts are timed on the wall clock (the solver's default) or in CPU time, never more
+    # than the run's wall time (on a loaded machine the wall time exceeds the CPU time)
+    assert parts <= row["run_wall_seconds"] + 0.05 and row["relaxation_seconds"] < 0.5
     assert row["relaxation_status"] == "time_limit"  # stopped or not started: never a bound claimed
     assert row["relaxation_bound"] is None
 
