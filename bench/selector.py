@@ -158,6 +158,24 @@ def reproducible(df: pd.DataFrame, encodings=ENCODINGS) -> dict | None:
             "closed": (t["sbs"] - t["oracle"]) / gap if gap > 0 else math.nan}
 
 
+def measured_auto(df: pd.DataFrame) -> dict | None:
+    """``auto`` as it ran in the table, beside the four encodings on the same instances: its
+    shifted geometric mean total time (translation, probe included), the single best
+    encoding's, the virtual best's, and auto's over the single best; None without auto rows."""
+    if "auto" not in set(df["encoding"]):
+        return None
+    m = matrix(df, ENCODINGS + ("auto",))
+    if not len(m):
+        return None
+    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in ENCODINGS}
+    sbs = min(sgm, key=sgm.get)
+    auto = shifted_geomean(m["auto"], TIME_SHIFT)
+    chose = df[df["encoding"] == "auto"]["auto_choice"].value_counts().to_dict() if "auto_choice" in df else {}
+    return {"instances": len(m), "sbs": sbs, "sbs_time": sgm[sbs], "auto_time": auto,
+            "vbs_time": shifted_geomean(m[list(ENCODINGS)].min(axis=1), TIME_SHIFT),
+            "auto_over_sbs": auto / sgm[sbs], "choices": chose}
+
+
 def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
     """The parameters of the grid with the least shifted geometric mean over ``m``'s instances
     (ties: the first in grid order), measured (:func:`measure`)."""
@@ -181,6 +199,11 @@ def render_models(res: dict, rep: dict | None = None) -> str:
             f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
             f"closes {res['closed']:.2f} of the gap ({res['rule_over_sbs']:.3f} x SBS)",
             f"RULES = {res['rules']}"]
+    if res.get("auto"):
+        a = res["auto"]
+        out.append(f"[auto as run, {a['instances']} instances] auto {a['auto_time']:.3f}, SBS {a['sbs']} "
+                   f"{a['sbs_time']:.3f}, VBS {a['vbs_time']:.3f}: auto = {a['auto_over_sbs']:.3f} x SBS; "
+                   f"chose {a['choices']}")
     if rep:
         out.append(f"[seeds held out, {rep['runs']} runs] SBS {rep['sbs_time']:.3f}, VBS {rep['vbs_time']:.3f}, "
                    f"per-instance oracle from the other seeds {rep['oracle_time']:.3f}: closes "

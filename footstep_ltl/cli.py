@@ -514,13 +514,15 @@ def cmd_reach(args) -> int:
 
 
 def cmd_auto_fit(args) -> int:
-    from .bench.selector import fit_by_model, matrix, render_models, reproducible
+    from .bench.selector import fit_by_model, matrix, measured_auto, render_models, reproducible
     from .bench.table import read_checked
     df = read_checked(args.table)
     m = matrix(df)
     if not len(m):
         raise InputError(f"{args.table}: no instance that every encoding ran")
-    print(render_models(fit_by_model(m), reproducible(df)))
+    res = fit_by_model(m)
+    res["auto"] = measured_auto(df)
+    print(render_models(res, reproducible(df)))
     return 0
 
 

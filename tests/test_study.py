@@ -241,3 +241,18 @@ def test_the_reproducible_share_tells_seed_noise_from_instance_differences():
     assert selector.reproducible(table(noise=False))["closed"] == pytest.approx(1.0)
     assert selector.reproducible(table(noise=True))["closed"] <= 0.0
     assert selector.reproducible(table(False)[lambda d: d["solver_seed"] == 0]) is None
+
+
+@pytest.mark.fast
+def test_auto_as_run_is_measured_against_the_single_best_on_the_same_instances():
+    rows = []
+    for c, (fast, chose) in enumerate((("direct", "direct"), ("product", "direct"))):
+        for enc in selector.ENCODINGS:
+            rows.append(_row(f"case{c}", enc, 1.0 if enc == fast else 3.0))
+        rows.append({**_row(f"case{c}", "auto", 1.0 if chose == fast else 3.0), "auto_choice": chose})
+    df = pd.DataFrame(rows)
+    a = selector.measured_auto(df)
+    assert a["instances"] == 2 and a["sbs"] == "direct" and a["choices"] == {"direct": 2}
+    assert a["auto_time"] == pytest.approx(a["sbs_time"]) and a["auto_over_sbs"] == pytest.approx(1.0)
+    assert a["vbs_time"] == pytest.approx(1.0)
+    assert selector.measured_auto(df[df["encoding"] != "auto"]) is None
