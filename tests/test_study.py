@@ -118,8 +118,7 @@ def test_auto_falls_back_when_the_automaton_takes_longer_than_its_probe(monkeypa
     assert inst.facts["translate_seconds"] == pytest.approx(0.05)
 
 
-@pytest.mark.fast
-def test_study_figures_are_drawn_from_a_table(tmp_path):
+def test_study_figures_are_drawn_from_a_table(tmp_path):  # 8 s of matplotlib: the full suite
     rows = []
     for fam in ("visit", "sequenced-visit"):
         for k in (1, 2, 3):
