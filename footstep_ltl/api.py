@@ -18,7 +18,7 @@ from .solvers import DEFAULT_SOLVER, Status, clock_of
 from .polish import polish
 from .solvers.base import relative_gap
 from .timelimit import Budget
-from .verify import extract_plan, residual, verify
+from .verify import extract_plan, prefetch, residual, verify
 from .agreement import Verdict, judge, status_of
 from . import warmstart
 from .warmstart import wanted
@@ -244,8 +244,11 @@ def first_verified(inst: Instance, semantics: str, incumbents,
                    check_limit: float | None = DEFAULT_TRANSLATE_LIMIT) -> tuple | None:
     """The first of the solver's improving solutions whose plan passes the verifier (each
     trace check within ``check_limit`` seconds): (time, objective), or None."""
-    for t, z, values in incumbents:
-        poses, trace, feet = extract_plan(inst.fm, values)
+    plans = [(t, z, *extract_plan(inst.fm, values)) for t, z, values in incumbents]
+    # every incumbent's word against one translation of the formula
+    prefetch(inst.formula, [(trace, feet) for *_, trace, feet in plans], inst.scenario.region_names,
+             semantics, check_limit)
+    for t, z, poses, trace, feet in plans:
         if verify(inst.scenario, inst.formula, poses, trace, z, feet, semantics, check_limit,
                   optimal=False)["plan_ok"]:
             return t, z

@@ -154,7 +154,9 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
     if translate_time_limit is not None and _IMPOSSIBLE.get(failed, (-1.0,))[0] >= translate_time_limit:
         return False, [f"trace check by automaton impossible: {_IMPOSSIBLE[failed][1]}"]
     try:
-        aut_ok = spot_accepts(formula, w, letters, semantics, translate_time_limit)
+        aut_ok = _SPOT_VERDICTS.get((str(formula), semantics, tuple(w)))
+        if aut_ok is None:
+            aut_ok = spot_accepts(formula, w, letters, semantics, translate_time_limit)
     except TranslationTimeout as exc:
         if translate_time_limit is not None:
             _IMPOSSIBLE[failed] = (translate_time_limit, str(exc))
@@ -174,10 +176,20 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
 #: verdicts of check_trace by (formula, trace, feet, regions, semantics): deterministic, so a
 #: plan with the same trace as an earlier one is not checked again
 _TRACE_CACHE: dict = {}
+#: Spot's verdicts by (formula, semantics, word), filled by :func:`prefetch` (the words of
+#: many plans checked against one translation)
+_SPOT_VERDICTS: dict = {}
 #: (formula, semantics) -> (limit, message) of a trace check that Spot did not finish: its
 #: time goes to translating the formula, whatever the word, so a later check of the same
 #: formula within no more time is not tried again (an incumbent after another)
 _IMPOSSIBLE: dict = {}
+
+
+def clear_caches() -> None:
+    """Forget every verdict and every unfinished check kept by this process."""
+    _TRACE_CACHE.clear()
+    _SPOT_VERDICTS.clear()
+    _IMPOSSIBLE.clear()
 
 
 ALIVE = "__alive"
@@ -199,7 +211,12 @@ def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None
     """Spot's own verdict on the word ``w`` (a list of letters): the lasso word intersected with
     Spot's automaton for the formula, in a process bounded by ``time_limit`` in all (None: no
     bound), first with Spot's fastest translation for QUICK_SECONDS, then with its default."""
-    args = (str(formula), w, letters, semantics)
+    return spot_accepts_all(formula, [w], letters, semantics, time_limit)[0]
+
+
+def spot_accepts_all(formula, words, letters, semantics="ltlf", time_limit: float | None = 60.0) -> list[bool]:
+    """:func:`spot_accepts` for several words against one translation of the formula."""
+    args = (str(formula), [list(w) for w in words], letters, semantics)
     if time_limit is None and MEMORY_LIMIT is None:
         return _spot_accepts_now(*args)
     start = time.perf_counter()
@@ -219,7 +236,26 @@ def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None
         raise _timeout("checking the trace", time_limit) from None
 
 
-def _spot_accepts_now(text, w, letters, semantics, options=()) -> bool:
+def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None = 60.0) -> None:
+    """Spot's verdicts on the words of ``plans`` (pairs (trace, feet)) not yet known, in one
+    bounded process that translates the formula once (a run's incumbents: one translation,
+    not one per plan); :func:`check_trace` reads them. A check that Spot does not finish is
+    left to check_trace, which reports it."""
+    letters = fl.alphabet(regions, formula)
+    words = {tuple(fl.word(t, f, letters)) for t, f in plans if t is not None}
+    todo = [w for w in words if (str(formula), semantics, w) not in _SPOT_VERDICTS]
+    if len(todo) < 2:
+        return
+    try:
+        verdicts = spot_accepts_all(formula, todo, letters, semantics, time_limit)
+    except TranslationTimeout:
+        return
+    if len(_SPOT_VERDICTS) > 4096:
+        _SPOT_VERDICTS.clear()
+    _SPOT_VERDICTS.update({(str(formula), semantics, w): v for w, v in zip(todo, verdicts)})
+
+
+def _spot_accepts_now(text, words, letters, semantics, options=()) -> list[bool]:
     import spot
     formula = spot.formula(text)
     props = sorted({p for a in letters for p in a} | set(fl.atoms(formula)))
@@ -227,14 +263,19 @@ def _spot_accepts_now(text, w, letters, semantics, options=()) -> bool:
     def cube(a, extra=()):
         return " & ".join([p if p in a else f"!{p}" for p in props] + list(extra))
 
+    out = []
     if semantics == "stutter":
-        text = "; ".join([cube(a) for a in w[:-1]] + [f"cycle{{{cube(w[-1])}}}"])
         aut = spot.translate(formula, *options)
+        for w in words:
+            text = "; ".join([cube(a) for a in w[:-1]] + [f"cycle{{{cube(w[-1])}}}"])
+            out.append(bool(spot.parse_word(text).as_automaton().intersects(aut)))
     else:
-        dead = " & ".join([f"!{p}" for p in props] + [f"!{ALIVE}"])
-        text = "; ".join([cube(a, [ALIVE]) for a in w] + [f"cycle{{{dead}}}"])
         aut = spot.translate(spot.from_ltlf(formula, ALIVE), *options)
-    return bool(spot.parse_word(text).as_automaton().intersects(aut))
+        dead = " & ".join([f"!{p}" for p in props] + [f"!{ALIVE}"])
+        for w in words:
+            text = "; ".join([cube(a, [ALIVE]) for a in w] + [f"cycle{{{dead}}}"])
+            out.append(bool(spot.parse_word(text).as_automaton().intersects(aut)))
+    return out
 
 
 def verify(scenario, formula, poses, trace, objective_value, feet=None, semantics="ltlf",

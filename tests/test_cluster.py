@@ -92,7 +92,7 @@ def test_an_infrastructure_error_is_reported_not_a_disagreement_and_resume_redoe
     def no_child(*args, **kwargs):
         raise InfrastructureError("checking the trace: cannot start a child process (BlockingIOError)")
     monkeypatch.setattr(verify, "with_time_limit", no_child)
-    verify._TRACE_CACHE.clear()
+    verify.clear_caches()
     assert main(["bench", suite, "--out", str(out), "--quiet"]) == EXIT_INFRA == 5
     printed = capsys.readouterr().out
     assert "DISAGREE" not in printed and printed.count("INFRASTRUCTURE ERROR") == 2

@@ -80,7 +80,7 @@ def test_trace_check_finishes_where_spots_default_translation_is_slow():
     a, b = locs[1::2], locs[0::2]
     good = a[1:8] + b[1:8]
     for trace, expected in ((good, True), (good[:-1] + [b[0]], False)):
-        vf._TRACE_CACHE.clear()
+        vf.clear_caches()
         ok, errors = vf.check_trace(f, trace, locs, None, "ltlf", 3.0)
         assert ok is expected and not any("impossible" in e for e in errors), errors
 
@@ -101,3 +101,26 @@ def test_the_trace_check_has_its_own_bound_not_what_the_search_left(quad, monkey
     row = api.solve(quad.with_(formula="R1 U R2"), "direct-tight", time_limit=5.0, relaxation=False,
                     translate_time_limit=7.0)
     assert seen[-1] == 7.0
+
+
+def test_the_incumbents_words_are_checked_against_one_translation(monkeypatch):
+    """A run's incumbents have different traces: Spot translates the formula once for all
+    of them (prefetch), and each check then reads its verdict (fair visit at k = 8 takes Spot
+    about 20 s per translation here: it used to be paid once per incumbent)."""
+    from footstep_ltl import verify as vf
+    calls = []
+    real = vf.with_time_limit
+
+    def counting(fn, args, *rest, **kw):
+        calls.append(len(args[1]))
+        return real(fn, args, *rest, **kw)
+    monkeypatch.setattr(vf, "with_time_limit", counting)
+    monkeypatch.setattr(vf, "_TRACE_CACHE", {})
+    monkeypatch.setattr(vf, "_SPOT_VERDICTS", {})
+    f = spot.formula("F R1 & F R2")
+    regions = ["R1", "R2", "R3"]
+    traces = [["R1", "R2"], ["R3", "R1"], ["R2", "R3", "R1"], ["R3", "R3"]]
+    vf.prefetch(f, [(t, None) for t in traces], regions, "ltlf", 10.0)
+    assert calls == [4]                              # one child, four words
+    verdicts = [vf.check_trace(f, t, regions, None, "ltlf", 10.0)[0] for t in traces]
+    assert calls == [4] and verdicts == [True, False, True, False]
