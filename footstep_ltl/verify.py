@@ -239,8 +239,8 @@ def spot_accepts_all(formula, words, letters, semantics="ltlf", time_limit: floa
 def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None = 60.0) -> None:
     """Spot's verdicts on the words of ``plans`` (pairs (trace, feet)) not yet known, in one
     bounded process that translates the formula once (a run's incumbents: one translation,
-    not one per plan); :func:`check_trace` reads them. A check that Spot does not finish is
-    left to check_trace, which reports it."""
+    not one per plan); :func:`check_trace` reads them. When Spot does not finish, the checks
+    of that formula within no more time report it without trying again."""
     letters = fl.alphabet(regions, formula)
     words = {tuple(fl.word(t, f, letters)) for t, f in plans if t is not None}
     todo = [w for w in words if (str(formula), semantics, w) not in _SPOT_VERDICTS]
@@ -248,7 +248,9 @@ def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None
         return
     try:
         verdicts = spot_accepts_all(formula, todo, letters, semantics, time_limit)
-    except TranslationTimeout:
+    except TranslationTimeout as exc:  # each check reports it, none tries again within as long
+        if time_limit is not None:
+            _IMPOSSIBLE[(str(formula), semantics)] = (time_limit, str(exc))
         return
     if len(_SPOT_VERDICTS) > 4096:
         _SPOT_VERDICTS.clear()

@@ -124,3 +124,24 @@ def test_the_incumbents_words_are_checked_against_one_translation(monkeypatch):
     assert calls == [4]                              # one child, four words
     verdicts = [vf.check_trace(f, t, regions, None, "ltlf", 10.0)[0] for t in traces]
     assert calls == [4] and verdicts == [True, False, True, False]
+
+
+def test_a_prefetch_that_spot_does_not_finish_is_not_tried_again_per_plan(monkeypatch):
+    from footstep_ltl import verify as vf
+    from footstep_ltl.errors import TranslationTimeout
+    calls = []
+
+    def slow(fn, args, time_limit, *rest, **kw):
+        calls.append(time_limit)
+        raise TranslationTimeout(f"Spot did not finish checking the trace within {time_limit:g} s")
+    monkeypatch.setattr(vf, "with_time_limit", slow)
+    for cache in ("_TRACE_CACHE", "_SPOT_VERDICTS", "_IMPOSSIBLE"):
+        monkeypatch.setattr(vf, cache, {})
+    f = spot.formula("F R1 & F R2")
+    traces = [["R1", "R2"], ["R3", "R1"]]
+    vf.prefetch(f, [(t, None) for t in traces], ["R1", "R2", "R3"], "ltlf", 4.0)
+    tried = len(calls)
+    for t in traces:
+        ok, errors = vf.check_trace(f, t, ["R1", "R2", "R3"], None, "ltlf", 4.0)
+        assert not ok and any("impossible" in e for e in errors)
+    assert len(calls) == tried == 2  # the quick translation and the default, once
