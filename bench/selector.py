@@ -26,7 +26,7 @@ import pandas as pd
 
 from ..automata.selector import PROBE_SECONDS, choose
 from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
-from .study import automaton_encodings, product_translation, with_total_time
+from .study import CASE, automaton_encodings, product_translation, with_total_time
 
 ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
 #: the grid of :func:`fit`
@@ -37,21 +37,29 @@ GRID = {"probe_seconds": (0.0, 0.5, 1.0, 2.0, 5.0),
         "fallback": ("direct", "direct-tight")}
 
 
-def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
-    """One row per instance: each encoding's total time (shifted geometric mean over seeds),
-    ``formula_subformulas``, ``automaton_states`` (NaN when Spot's translation did not finish)
-    and ``translate`` (its time, or the time limit); only instances every encoding ran."""
+def totals(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
+    """The rows of ``encodings``, read as numbers (a table read as text, by read_checked, or
+    as numbers), ``solve_seconds`` made the total time (:func:`with_total_time`) and ``total``
+    its PAR1 value."""
     d = df[df["encoding"].isin(encodings)].copy()
     if "automaton_transitions" not in d.columns:
         d["automaton_transitions"] = math.nan
     for col in ("formula_subformulas", "automaton_states", "automaton_transitions", "translate_seconds", "build_seconds",
-                "solve_seconds", "time_limit"):  # a table read as text (read_checked) or as numbers
+                "solve_seconds", "time_limit"):
         d[col] = pd.to_numeric(d[col], errors="coerce")
     if "solver_seed" not in d.columns:
         d["solver_seed"] = 0
-    trans = product_translation(d)
-    d = with_total_time(d)  # solve_seconds is now translation + build + solve
+    d = with_total_time(d)
     d["total"] = [par_time(r) for r in d.to_dict("records")]
+    return d
+
+
+def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
+    """One row per instance: each encoding's total time (shifted geometric mean over seeds),
+    ``formula_subformulas``, ``automaton_states`` (NaN when Spot's translation did not finish)
+    and ``translate`` (its time, or the time limit); only instances every encoding ran."""
+    d = totals(df, encodings)
+    trans = product_translation(d)
     wide = d.groupby(["case", "encoding"])["total"].apply(lambda s: shifted_geomean(s, TIME_SHIFT)).unstack()
     wide = wide.dropna(subset=[e for e in encodings if e in wide.columns])
     feats = d.groupby("case").agg(formula_subformulas=("formula_subformulas", "max"),
@@ -71,7 +79,7 @@ def headings(d: pd.DataFrame) -> pd.Series:
     """Per case, the base model: the rows' ``heading``, else the one the ``families``
     generator's case name states, else "free" (every scenario's default)."""
     col = d["heading"] if "heading" in d.columns else pd.Series(index=d.index, dtype=object)
-    named = d["case"].str.extract(r"-(fixed|free)-N\d+$")[0]
+    named = d["case"].str.extract(CASE)["heading"]
     return col.fillna(named).fillna("free").groupby(d["case"]).first()
 
 
@@ -126,11 +134,7 @@ def reproducible(df: pd.DataFrame, encodings=ENCODINGS) -> dict | None:
     instances run with several seeds, the encoding fastest on the other seeds, timed on the
     held-out one (every seed held out once), against the single best and the held-out seed's
     own virtual best; None without two seeds. A selector can close at most about this share."""
-    d = df[df["encoding"].isin(encodings)].copy()
-    for col in ("translate_seconds", "build_seconds", "solve_seconds", "time_limit"):
-        d[col] = pd.to_numeric(d[col], errors="coerce")
-    d = with_total_time(d)
-    d["total"] = [par_time(r) for r in d.to_dict("records")]
+    d = totals(df, encodings)
     w = d.pivot_table(index=["case", "solver_seed"], columns="encoding", values="total", aggfunc="mean")
     w = w.dropna(subset=[e for e in encodings if e in w.columns])
     seeds = sorted(w.index.get_level_values(1).unique())

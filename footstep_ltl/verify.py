@@ -150,16 +150,9 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
     ev = fl.holds(formula, trace, feet, semantics)
     letters = fl.alphabet(regions, formula)
     w = fl.word(trace, feet, letters)
-    failed = (str(formula), semantics)
-    if translate_time_limit is not None and _IMPOSSIBLE.get(failed, (-1.0,))[0] >= translate_time_limit:
-        return False, [f"trace check by automaton impossible: {_IMPOSSIBLE[failed][1]}"]
     try:
-        aut_ok = _SPOT_VERDICTS.get((str(formula), semantics, tuple(w)))
-        if aut_ok is None:
-            aut_ok = spot_accepts(formula, w, letters, semantics, translate_time_limit)
+        aut_ok = spot_accepts(formula, w, letters, semantics, translate_time_limit)
     except TranslationTimeout as exc:
-        if translate_time_limit is not None:
-            _IMPOSSIBLE[failed] = (translate_time_limit, str(exc))
         return False, [f"trace check by automaton impossible: {exc}"]
     if not ev:
         errors.append(f"trace violates the formula ({semantics} evaluator)")
@@ -176,12 +169,11 @@ def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
 #: verdicts of check_trace by (formula, trace, feet, regions, semantics): deterministic, so a
 #: plan with the same trace as an earlier one is not checked again
 _TRACE_CACHE: dict = {}
-#: Spot's verdicts by (formula, semantics, word), filled by :func:`prefetch` (the words of
-#: many plans checked against one translation)
+#: Spot's verdicts by (formula, semantics, word), kept by :func:`spot_accepts_all` (the words
+#: of many plans checked against one translation by :func:`prefetch`)
 _SPOT_VERDICTS: dict = {}
-#: (formula, semantics) -> (limit, message) of a trace check that Spot did not finish: its
-#: time goes to translating the formula, whatever the word, so a later check of the same
-#: formula within no more time is not tried again (an incumbent after another)
+#: (formula, semantics) -> (limit, message) of a trace check that Spot did not finish: a later
+#: check of the same formula within no more time is not tried again (an incumbent after another)
 _IMPOSSIBLE: dict = {}
 
 
@@ -215,8 +207,33 @@ def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None
 
 
 def spot_accepts_all(formula, words, letters, semantics="ltlf", time_limit: float | None = 60.0) -> list[bool]:
-    """:func:`spot_accepts` for several words against one translation of the formula."""
-    args = (str(formula), [list(w) for w in words], letters, semantics)
+    """:func:`spot_accepts` for several words against one translation of the formula. The
+    verdicts this process knows are not computed again; a formula whose check Spot did not
+    finish within ``time_limit`` or more raises TranslationTimeout at once (its time goes to
+    translating the formula, whatever the word)."""
+    text = str(formula)
+    words = [tuple(w) for w in words]
+    todo = [w for w in dict.fromkeys(words) if (text, semantics, w) not in _SPOT_VERDICTS]
+    if todo:
+        failed = (text, semantics)
+        if time_limit is not None and _IMPOSSIBLE.get(failed, (-1.0, ""))[0] >= time_limit:
+            raise TranslationTimeout(_IMPOSSIBLE[failed][1])
+        try:
+            verdicts = _bounded_accepts(text, todo, letters, semantics, time_limit)
+        except TranslationTimeout as exc:
+            if time_limit is not None:
+                _IMPOSSIBLE[failed] = (time_limit, str(exc))
+            raise
+        if len(_SPOT_VERDICTS) > 4096:
+            _SPOT_VERDICTS.clear()
+        _SPOT_VERDICTS.update({(text, semantics, w): v for w, v in zip(todo, verdicts)})
+    return [_SPOT_VERDICTS[(text, semantics, w)] for w in words]
+
+
+def _bounded_accepts(text, words, letters, semantics, time_limit) -> list[bool]:
+    """Spot's verdicts in a bounded process: its fastest translation for QUICK_SECONDS, then
+    its default for the rest of ``time_limit``."""
+    args = (text, [list(w) for w in words], letters, semantics)
     if time_limit is None and MEMORY_LIMIT is None:
         return _spot_accepts_now(*args)
     start = time.perf_counter()
@@ -237,24 +254,16 @@ def spot_accepts_all(formula, words, letters, semantics="ltlf", time_limit: floa
 
 
 def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None = 60.0) -> None:
-    """Spot's verdicts on the words of ``plans`` (pairs (trace, feet)) not yet known, in one
-    bounded process that translates the formula once (a run's incumbents: one translation,
-    not one per plan); :func:`check_trace` reads them. When Spot does not finish, the checks
-    of that formula within no more time report it without trying again."""
+    """Spot's verdicts on the words of ``plans`` (pairs (trace, feet)), in one bounded process
+    that translates the formula once (a run's incumbents: one translation, not one per plan);
+    the plans' checks then read them (:func:`spot_accepts_all`), or, when Spot did not
+    finish, report it without trying again."""
     letters = fl.alphabet(regions, formula)
-    words = {tuple(fl.word(t, f, letters)) for t, f in plans if t is not None}
-    todo = [w for w in words if (str(formula), semantics, w) not in _SPOT_VERDICTS]
-    if len(todo) < 2:
-        return
+    words = [fl.word(t, f, letters) for t, f in plans if t is not None]
     try:
-        verdicts = spot_accepts_all(formula, todo, letters, semantics, time_limit)
-    except TranslationTimeout as exc:  # each check reports it, none tries again within as long
-        if time_limit is not None:
-            _IMPOSSIBLE[(str(formula), semantics)] = (time_limit, str(exc))
-        return
-    if len(_SPOT_VERDICTS) > 4096:
-        _SPOT_VERDICTS.clear()
-    _SPOT_VERDICTS.update({(str(formula), semantics, w): v for w, v in zip(todo, verdicts)})
+        spot_accepts_all(formula, words, letters, semantics, time_limit)
+    except TranslationTimeout:
+        pass
 
 
 def _spot_accepts_now(text, words, letters, semantics, options=()) -> list[bool]:
@@ -265,19 +274,18 @@ def _spot_accepts_now(text, words, letters, semantics, options=()) -> list[bool]
     def cube(a, extra=()):
         return " & ".join([p if p in a else f"!{p}" for p in props] + list(extra))
 
-    out = []
-    if semantics == "stutter":
+    if semantics == "stutter":  # the trace, then its last letter forever
         aut = spot.translate(formula, *options)
-        for w in words:
-            text = "; ".join([cube(a) for a in w[:-1]] + [f"cycle{{{cube(w[-1])}}}"])
-            out.append(bool(spot.parse_word(text).as_automaton().intersects(aut)))
-    else:
+
+        def lasso(w):
+            return [cube(a) for a in w[:-1]] + [f"cycle{{{cube(w[-1])}}}"]
+    else:  # the trace with the alive proposition, then !alive forever
         aut = spot.translate(spot.from_ltlf(formula, ALIVE), *options)
         dead = " & ".join([f"!{p}" for p in props] + [f"!{ALIVE}"])
-        for w in words:
-            text = "; ".join([cube(a, [ALIVE]) for a in w] + [f"cycle{{{dead}}}"])
-            out.append(bool(spot.parse_word(text).as_automaton().intersects(aut)))
-    return out
+
+        def lasso(w):
+            return [cube(a, [ALIVE]) for a in w] + [f"cycle{{{dead}}}"]
+    return [bool(spot.parse_word("; ".join(lasso(w))).as_automaton().intersects(aut)) for w in words]
 
 
 def verify(scenario, formula, poses, trace, objective_value, feet=None, semantics="ltlf",
