@@ -61,7 +61,9 @@ def parse(df: pd.DataFrame) -> pd.DataFrame | None:
 
 
 def automaton_encodings() -> list[str]:
-    """The encodings built on Spot's automaton (their class's variable group ``automaton``)."""
+    """The encodings built on Spot's automaton (their class's variable group ``automaton``),
+    every one registered whatever was imported before."""
+    from .. import automata  # noqa: F401  (registers the product encodings)
     from ..encodings.base import ENCODINGS
     return [n for n, cls in ENCODINGS.items() if cls.group == "automaton"]
 
@@ -225,16 +227,18 @@ def findings(df: pd.DataFrame) -> pd.DataFrame:
 HEADLINE = ("direct-tight", "product-relaxed")
 
 
-def headline(df: pd.DataFrame, pair=HEADLINE) -> pd.DataFrame:
+def headline(df: pd.DataFrame, pair=HEADLINE, fnd: pd.DataFrame | None = None,
+             fast: pd.DataFrame | None = None) -> pd.DataFrame:
     """Per model and family, ``pair`` = (a, b) over the family's instances: the ratio of b's
     shifted geometric mean time over a's (above 1: a is faster), Wilcoxon's p, Holm's p over the
     model's families (one test per family: the family of tests the Findings draw on), the
-    faster one where Holm's p < 0.05, and the k at which each was the fastest of all encodings."""
-    fnd = findings(df)
+    faster one where Holm's p < 0.05, and the k at which each was the fastest of all encodings.
+    ``fnd`` and ``fast``: :func:`findings` and :func:`fastest` of ``df`` when the caller has them."""
+    fnd = findings(df) if fnd is None else fnd
     if not len(fnd):
         return pd.DataFrame()
     a, b = pair
-    fast = fastest(df)
+    fast = fastest(df) if fast is None else fast
     rows = []
     for (head, fam), f in fnd.groupby(["heading", "family"], sort=False):
         hit = f[((f["a"] == a) & (f["b"] == b)) | ((f["a"] == b) & (f["b"] == a))]
@@ -300,7 +304,8 @@ def markdown(df: pd.DataFrame) -> str:
                 "(family, k)'s instances (each the mean over its seeds), and the runner-up's time "
                 "over it (both + 1 s).", ""]
         out += _pivot_md(t, fams, ks, lambda r: f"{r['fastest']} {r['ratio']:.2f}")
-    hl = headline(df)
+    fnd = findings(df)
+    hl = headline(df, fnd=fnd, fast=tab)
     a, b = HEADLINE
     out += ["", f"## {a} against {b}", "",
             f"Per family, over its instances (all k, both variants; each the mean over its seeds): "
@@ -313,7 +318,6 @@ def markdown(df: pd.DataFrame) -> str:
         out.append(f"| {r['heading']} | {r['family']} | {r['instances']} | {r['ratio']:.2f} | "
                    f"{r['p']:.2g} | {r['p_holm']:.2g} | {r['faster']} | {r[f'fastest_k[{a}]']} | "
                    f"{r[f'fastest_k[{b}]']} |")
-    fnd = findings(df)
     out += ["", "## Pairs per family", "",
             "Over the family's instances (all k, both variants; each the mean over its seeds): ratio "
             "of shifted geometric mean times (b over a: above 1, a is faster), Wilcoxon's signed-rank "

@@ -255,3 +255,14 @@ def test_auto_as_run_is_measured_against_the_single_best_on_the_same_instances()
     assert a["auto_time"] == pytest.approx(a["sbs_time"]) and a["auto_over_sbs"] == pytest.approx(1.0)
     assert a["vbs_time"] == pytest.approx(1.0)
     assert selector.measured_auto(df[df["encoding"] != "auto"]) is None
+
+
+def test_the_automaton_encodings_are_known_whatever_was_imported_first():
+    """A script that imports only the study module used to see no automaton encoding (they
+    register when ``footstep_ltl.automata`` is imported): the product-relaxed rows that reused
+    the product's translation then got 0 s of translation, and the study's ratios shifted."""
+    import subprocess
+    import sys
+    code = "from footstep_ltl.bench import study; print(','.join(study.automaton_encodings()))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().split(",") == ["product", "product-relaxed"]
