@@ -36,17 +36,18 @@ PER_SUBFORMULA = 1.0
 #: the encoding chosen for a small automaton, and otherwise
 AUTOMATON_CHOICE = "product-relaxed"
 FALLBACK = "direct-tight"
-#: the rule's parameters per base model (the scenario's ``heading``), fitted by
-#: ``footstep-ltl auto-fit results/encoding-study.csv`` (236 instances): under the fixed
-#: heading no rule beat ``direct`` alone (so the rule does not translate); under the full model
-#: product-relaxed when the minimal DFA has at most 1.5 states per distinct subformula
-#: (2.297 s against the single best's 2.478 s, shifted geometric means). A model not named
-#: here gets the module's defaults above
+#: the rule's parameters per base model (the scenario's ``heading``), from
+#: ``footstep-ltl auto-fit results/encoding-study.csv`` (236 instances; shifted geometric mean
+#: total time, a translation reused from Spot's cache charged what it cost). Under the fixed
+#: heading no rule of the grid beats ``direct`` alone (1.083 s). Under the full model the best
+#: rule fitted on all instances (product-relaxed when the minimal DFA has at most one state per
+#: distinct subformula, after a 0.5 s probe) gives 2.494 s against direct's 2.567 s, but fitted
+#: on ten families and timed on the eleventh, family by family, it gives 2.782 s: it does not
+#: carry over to formulas it was not fitted on, and ``direct`` does. So both models use
+#: ``direct`` without translating. A model not named here gets the module's defaults above
 RULES: dict[str, dict] = {
-    "fixed": {"probe_seconds": 0.0, "feature": "states", "per_subformula": 0.25,
-              "automaton_choice": "product", "fallback": "direct"},
-    "free": {"probe_seconds": 5.0, "feature": "states", "per_subformula": 1.5,
-             "automaton_choice": "product-relaxed", "fallback": "direct-tight"},
+    "fixed": {"probe_seconds": 0.0, "fallback": "direct"},
+    "free": {"probe_seconds": 0.0, "fallback": "direct"},
 }
 
 
@@ -63,7 +64,7 @@ def choose(formula_subformulas: int, automaton: dict | None, probe_seconds: floa
     "transitions": m}, or None when the translation did not finish within the probe (or the
     rule has no probe)."""
     if probe_seconds <= 0:
-        return fallback, "the rule does not translate"
+        return fallback, f"the rule picks {fallback} without translating"
     if automaton is None:
         return fallback, f"no automaton within {probe_seconds:g} s"
     size = automaton[feature]
@@ -103,5 +104,5 @@ class AutoEncoding(Encoding):
         facts.update(auto_choice=choice, auto_reason=reason, translate_seconds=probe_secs,
                      translate_wall_seconds=probe_wall, translation_cached=cached)
         if sizes is not None:
-            facts.update(automaton_states=sizes["states"])
+            facts.update(automaton_states=sizes["states"], automaton_transitions=sizes["transitions"])
         return facts

@@ -49,7 +49,13 @@ class Run:
 
     @property
     def formula(self) -> str:
-        return self.scenario_data.get("formula", "")
+        """The specification as the run's row records it: the scenario's formula, with its
+        missions conjoined (a key read from the file alone would be empty for a case of
+        missions, and such a run would never be found done by ``--resume``)."""
+        if not self.scenario_data.get("mission"):
+            return self.scenario_data.get("formula", "")
+        from ..scenario import from_dict
+        return from_dict(self.scenario_data, self.case).formula
 
     @property
     def instance_digest(self) -> str:

@@ -15,7 +15,9 @@ the product rows).
   an automaton-free encoding; it closes ``(SBS - rule) / (SBS - VBS)`` of the gap.
 
 :func:`fit` searches the rule's parameters on a grid and returns the best;
-``footstep-ltl auto-fit TABLE`` prints it, with SBS, VBS and the gap closed.
+``footstep-ltl auto-fit TABLE`` prints it, with SBS, VBS and the gap closed, and what a
+rule fitted on the table is worth elsewhere: on families it was not fitted on
+(:func:`held_out_families`) and on a solver seed it was not fitted on (:func:`reproducible`).
 """
 from __future__ import annotations
 
@@ -84,21 +86,34 @@ def headings(d: pd.DataFrame) -> pd.Series:
 
 
 def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
-    """(time, choice) per instance of the rule with ``params`` (those of ``choose``)."""
+    """(time, choice) per instance of the rule with ``params`` (those of ``choose``): the rule
+    of :func:`footstep_ltl.automata.selector.choose`, evaluated on all instances at once (the
+    grid search evaluates it some ten thousand times; :func:`rule_choices` is the row-by-row
+    reference, and a test holds the two equal)."""
+    p = {"probe_seconds": PROBE_SECONDS, **params}
+    probe = float(p["probe_seconds"])
+    trans = pd.to_numeric(m["translate"], errors="coerce")
+    finished = m["automaton_states"].notna() & (trans <= probe) & (probe > 0)
+    size = pd.to_numeric(m["automaton_" + p.get("feature", "states")], errors="coerce")
+    small = finished & (size <= p.get("per_subformula", 1.0) * m["formula_subformulas"])
+    auto_choice, fallback = p.get("automaton_choice", "product-relaxed"), p.get("fallback", "direct-tight")
+    choice = pd.Series(fallback, index=m.index).where(~small, auto_choice)
+    t = m[fallback].where(~small, m[auto_choice]).astype(float)
+    if fallback not in set(automaton_encodings()):  # the probe's translation, spent for nothing
+        t = t + trans.clip(upper=probe).fillna(0.0).where(~small, 0.0)
+    return t, choice
+
+
+def rule_choices(m: pd.DataFrame, **params) -> pd.Series:
+    """Per instance, what :func:`footstep_ltl.automata.selector.choose` picks, row by row."""
     probe = params.get("probe_seconds", PROBE_SECONDS)
-    automaton = set(automaton_encodings())
-    times, choices = [], []
-    for _, r in m.iterrows():
+    out = {}
+    for case, r in m.iterrows():
         states = r["automaton_states"]
         finished = not pd.isna(states) and float(r["translate"]) <= probe
         aut = {"states": int(states), "transitions": int(r["automaton_transitions"])} if finished else None
-        enc, _ = choose(int(r["formula_subformulas"]), aut, **params)
-        t = float(r[enc])
-        if enc not in automaton:
-            t += min(probe, float(r["translate"])) if not pd.isna(r["translate"]) else 0.0
-        times.append(t)
-        choices.append(enc)
-    return pd.Series(times, index=m.index), pd.Series(choices, index=m.index)
+        out[case] = choose(int(r["formula_subformulas"]), aut, **params)[0]
+    return pd.Series(out).reindex(m.index)
 
 
 def measure(m: pd.DataFrame, **params) -> dict:
@@ -183,19 +198,47 @@ def measured_auto(df: pd.DataFrame) -> dict | None:
 def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
     """The parameters of the grid with the least shifted geometric mean over ``m``'s instances
     (ties: the first in grid order), measured (:func:`measure`)."""
-    best = None
+    best, best_time = None, math.inf
     keys = list(grid)
     for values in itertools.product(*(grid[k] for k in keys)):
         params = dict(zip(keys, values))
-        res = measure(m, **params)
-        if best is None or res["rule_time"] < best["rule_time"]:
-            best = res
-    return best
+        t = shifted_geomean(rule_times(m, **params)[0], TIME_SHIFT)
+        if t < best_time:
+            best, best_time = params, t
+    return measure(m, **best)
 
 
-def render_models(res: dict, rep: dict | None = None) -> str:
-    """:func:`fit_by_model`'s result: each model's fit, the combined rule, and (with ``rep``,
-    :func:`reproducible`'s result) the share of the gap a per-instance oracle reproduces."""
+def held_out_families(m: pd.DataFrame, grid: dict = GRID) -> dict | None:
+    """The rule as a user meets it, on formulas it was not fitted on: for each family (read from
+    the case names), the rule fitted per base model on the other families' instances and timed
+    on this family's; beside it the single best encoding chosen the same way, and the single
+    and virtual best over all of ``m``. None when the cases name fewer than two families."""
+    fam = m.index.to_series().str.extract(CASE)["family"]
+    if fam.isna().any() or fam.nunique() < 2:
+        return None
+    encs = [e for e in ENCODINGS if e in m.columns]
+    rule, single = [], []
+    for f in fam.unique():
+        for h, test in m[fam == f].groupby("heading"):
+            train = m[(fam != f) & (m["heading"] == h)]
+            res = fit(train, grid)
+            rule.append(rule_times(test, **res["params"])[0])
+            single.append(test[res["sbs"]])
+    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
+    sbs = min(sgm, key=sgm.get)
+    vbs = shifted_geomean(m[encs].min(axis=1), TIME_SHIFT)
+    t_rule = shifted_geomean(pd.concat(rule), TIME_SHIFT)
+    gap = sgm[sbs] - vbs
+    return {"instances": len(m), "families": fam.nunique(), "sbs": sbs, "sbs_time": sgm[sbs], "vbs_time": vbs,
+            "rule_time": t_rule, "held_out_sbs_time": shifted_geomean(pd.concat(single), TIME_SHIFT),
+            "closed": (sgm[sbs] - t_rule) / gap if gap > 0 else math.nan}
+
+
+def render_models(res: dict, rep: dict | None = None, held: dict | None = None) -> str:
+    """:func:`fit_by_model`'s result: each model's fit, the combined rule, (with ``held``,
+    :func:`held_out_families`' result) the rule on families it was not fitted on, and (with
+    ``rep``, :func:`reproducible`'s result) the share of the gap a per-instance oracle
+    reproduces on a held-out seed."""
     out = []
     for h, f in res["fits"].items():
         out += [f"[{h} heading]", render(f)]
@@ -208,6 +251,11 @@ def render_models(res: dict, rep: dict | None = None) -> str:
         out.append(f"[auto as run, {a['instances']} instances] auto {a['auto_time']:.3f}, SBS {a['sbs']} "
                    f"{a['sbs_time']:.3f}, VBS {a['vbs_time']:.3f}: auto = {a['auto_over_sbs']:.3f} x SBS; "
                    f"chose {a['choices']}")
+    if held:
+        out.append(f"[families held out, {held['families']} families] rule fitted without the family "
+                   f"{held['rule_time']:.3f} (single best chosen without it {held['held_out_sbs_time']:.3f}), "
+                   f"SBS {held['sbs']} {held['sbs_time']:.3f}, VBS {held['vbs_time']:.3f}: closes "
+                   f"{held['closed']:.2f} of the gap")
     if rep:
         out.append(f"[seeds held out, {rep['runs']} runs] SBS {rep['sbs_time']:.3f}, VBS {rep['vbs_time']:.3f}, "
                    f"per-instance oracle from the other seeds {rep['oracle_time']:.3f}: closes "

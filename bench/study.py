@@ -68,20 +68,44 @@ def automaton_encodings() -> list[str]:
     return [n for n, cls in ENCODINGS.items() if cls.group == "automaton"]
 
 
+#: what identifies one translation across a table's rows: the formula, its semantics and the
+#: automaton it gave (the letters, the map's regions, are not in the rows; the automaton's size
+#: stands for them)
+TRANSLATION = ("formula", "semantics", "automaton_states", "automaton_transitions")
+
+
+def translation_charge(d: pd.DataFrame) -> pd.Series:
+    """Per row, the time of the Spot translation its run used. A run that translated is charged
+    its own time; one that reused the process's cached translation (``translation_cached``: 0 s
+    in the row) is charged what that translation cost where it was computed, the largest over
+    the table's uncached rows of the same :data:`TRANSLATION`, so that the order in which a
+    worker ran the cases gives no encoding a free translation."""
+    t = pd.to_numeric(d["translate_seconds"], errors="coerce")
+    if "translation_cached" not in d.columns or not all(c in d.columns for c in TRANSLATION):
+        return t
+    cached = d["translation_cached"].map(lambda v: str(v).strip().lower() in ("true", "1", "1.0"))
+    key = pd.Series(["|".join(map(str, v)) for v in d[list(TRANSLATION)].itertuples(index=False)], index=d.index)
+    computed = t[~cached].groupby(key[~cached]).max()
+    return t.where(~cached, key.map(computed)).fillna(t)
+
+
 def product_translation(d: pd.DataFrame) -> pd.Series:
-    """Per case, the time of Spot's translation: the largest over the automaton encodings' rows
-    (one of them computed it; another run in the same process reused it from the cache at 0 s)."""
-    return d[d["encoding"].isin(automaton_encodings())].groupby("case")["translate_seconds"].max()
+    """Per case, the time of Spot's translation of its formula (:func:`translation_charge`), the
+    largest over the automaton encodings' rows."""
+    prod = d[d["encoding"].isin(automaton_encodings())]
+    return translation_charge(prod).groupby(prod["case"]).max()
 
 
 def with_total_time(d: pd.DataFrame) -> pd.DataFrame:
     """``d`` with ``solve_seconds`` replaced by the run's total time, translation + build +
     solve (what a user waits for), the statistics' time from here on. An automaton encoding's
-    row gets its case's translation (:func:`product_translation`), cached or not."""
+    row gets its case's translation (:func:`product_translation`), cached or not; any other
+    row that translated (``auto``'s probe) its own, charged as :func:`translation_charge` says."""
     d = d.copy()
     prod = d["encoding"].isin(automaton_encodings())
-    t = d["translate_seconds"].fillna(0.0).where(~prod, d["case"].map(product_translation(d)).fillna(0.0))
-    d["solve_seconds"] = d["solve_seconds"].fillna(0.0) + d["build_seconds"].fillna(0.0) + t
+    t = translation_charge(d).fillna(0.0).where(~prod, d["case"].map(product_translation(d)).fillna(0.0))
+    d["solve_seconds"] = pd.to_numeric(d["solve_seconds"], errors="coerce").fillna(0.0) \
+        + pd.to_numeric(d["build_seconds"], errors="coerce").fillna(0.0) + t
     return d
 
 

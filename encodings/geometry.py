@@ -4,6 +4,7 @@ bound implied by the reachability circles, and distances to regions."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 import math
 
 from ..tolerances import GEOMETRY_EPS, ROUNDING_EPS
@@ -58,6 +59,14 @@ def _lens_max_norm(c1, r1, c2, r2) -> float:
 
 
 def max_stride(scenario, samples: int = 2000) -> float:
+    """:func:`stride_bound` of the scenario's reachability circles (computed once per circles:
+    every build of the same scenario asks for it, and it costs about 0.1 s)."""
+    offsets = tuple(tuple(float(c) for c in o) for o in scenario.offsets)
+    return stride_bound(offsets, tuple(float(r) for r in scenario.radii), samples)
+
+
+@functools.lru_cache(maxsize=64)
+def stride_bound(offs: tuple, radii: tuple, samples: int = 2000) -> float:
     """An upper bound on ||(x_k, y_k) - (x_{k-1}, y_{k-1})|| implied by the reachability circles.
 
     Rot(c, s) = nu * (a rotation) with nu = sqrt(c^2 + s^2) in [nu_min, nu_max] over the theta
@@ -69,10 +78,9 @@ def max_stride(scenario, samples: int = 2000) -> float:
     grid = [lo + (hi - lo) * i / 4000 for i in range(4001)]
     nus = [math.hypot(pwl(SIN_SEGMENTS, t), pwl(COS_SEGMENTS, t)) for t in grid + pts]
     nu_lo, nu_hi = min(nus), max(nus)
-    pmax = max(math.hypot(*p) for p in scenario.offsets)
+    pmax = max(math.hypot(*p) for p in offs)
     step = (nu_hi - nu_lo) / samples
     best = -math.inf
-    offs, radii = scenario.offsets, scenario.radii
     simple = nu_hi * min(math.hypot(*o) + r / nu_hi for o, r in zip(offs, radii))
     # The sampling margin is rigorous while the lens corners move like the centres, i.e. while
     # every pair of circles overlaps well; for nearly tangent circles use the simple bound.

@@ -514,7 +514,7 @@ def cmd_reach(args) -> int:
 
 
 def cmd_auto_fit(args) -> int:
-    from .bench.selector import fit_by_model, matrix, measured_auto, render_models, reproducible
+    from .bench.selector import fit_by_model, held_out_families, matrix, measured_auto, render_models, reproducible
     from .bench.table import read_checked
     df = read_checked(args.table)
     m = matrix(df)
@@ -522,7 +522,7 @@ def cmd_auto_fit(args) -> int:
         raise InputError(f"{args.table}: no instance that every encoding ran")
     res = fit_by_model(m)
     res["auto"] = measured_auto(df)
-    print(render_models(res, reproducible(df)))
+    print(render_models(res, reproducible(df), held_out_families(m)))
     return 0
 
 

@@ -148,20 +148,32 @@ def test_cvxpy_backend_agrees_with_scip(capsys):
     assert b["relaxation_bound"] <= b["objective"] + 1e-6
 
 
-def test_the_time_limit_bounds_the_whole_run(capsys):
+_TIME_LIMIT_RUN = """
+import json, os, sys
+from footstep_ltl import api, load
+
+def cpu_seconds():  # this process and its finished subprocesses (Spot's checks)
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+sc = load(sys.argv[1]).with_(horizon=10)
+t0 = cpu_seconds()
+row = api.solve(sc, "direct", "paper", time_limit=2.0, warm_start="off")
+used = cpu_seconds() - t0
+print(json.dumps({"used": used, "row": row}, default=str))
+"""
+
+
+def test_the_time_limit_bounds_the_whole_run():
     """A 2 s limit on an instance whose solve and continuous relaxation (paper formulation)
     each run into it: the relaxation gets what the solve left, not the limit again, so the
-    run's CPU time (the solver's clock) stays near 2 s; it used to take 4 s and more."""
-    import os
-    from footstep_ltl import api, load
+    run's CPU time (the solver's clock) stays near 2 s; it used to take 4 s and more.
 
-    def cpu_seconds():  # this process and its finished subprocesses (Spot's checks)
-        t = os.times()
-        return t.user + t.system + t.children_user + t.children_system
-    sc = load(QUAD).with_(horizon=10)
-    t0 = cpu_seconds()
-    row = api.solve(sc, "direct", "paper", time_limit=2.0, warm_start="off")
-    used = cpu_seconds() - t0
+    Measured in a fresh interpreter: in the test process, a subprocess of an earlier test
+    reaped during the run would add its CPU time to the children's."""
+    out = subprocess.run([sys.executable, "-c", _TIME_LIMIT_RUN, QUAD], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    res = json.loads(out.strip().splitlines()[-1])
+    row, used = res["row"], res["used"]
     assert row["status"] == "time_limit"
     assert used < 3.0, used
     assert row["run_seconds"] == pytest.approx(used, abs=0.2)

@@ -433,3 +433,26 @@ def test_a_run_whose_translation_hit_the_limit_is_done_for_resume(tmp_path):
     assert sorted(r["solver_seed"] for r in rows) == sorted(r.solver_seed for r in suite.runs)
     assert harness.run_runs(harness.load_suite(str(tmp_path / "s.toml")).runs, out, resume=True, quiet=True) == []
     assert len(read(out)) == 2
+
+
+def test_a_case_of_missions_is_found_done_by_resume(tmp_path):
+    """A case given as missions (no formula key): its rows record the formula the missions
+    conjoin to, and the run's key used to read the file's (empty) formula key instead, so
+    every --resume ran such a case again and appended a copy of each row."""
+    p = tmp_path / "missions.toml"
+    p.write_text(f'''
+name = "missions"
+encodings = ["direct-tight"]
+time_limit = 60.0
+
+[[cases]]
+name = "visit"
+scenario = "{DATA / 'quad.toml'}"
+horizon = 4
+mission = [{{pattern = "visit", locations = ["R2"]}}]
+''')
+    out = tmp_path / "m.csv"
+    first = harness.run_runs(harness.load_suite(str(p)).runs, out, quiet=True)
+    assert len(first) == 1 and first[0]["formula"]
+    again = harness.run_runs(harness.load_suite(str(p)).runs, out, resume=True, quiet=True)
+    assert again == [] and len(read(out)) == 1

@@ -88,12 +88,15 @@ def test_a_probe_that_finds_no_automaton_costs_its_budget_and_falls_back():
     assert choice["c"] == "direct" and t["c"] == pytest.approx(3.0 + 2.0)
 
 
-def test_auto_builds_the_encoding_it_chose_and_says_why(tmp_path):
+def test_auto_builds_the_encoding_it_chose_and_says_why(monkeypatch):
+    """With a rule that probes (the module's defaults: every model's rule removed), auto
+    translates, reads the automaton's size and builds the encoding it names."""
     assert "auto" in api.ENCODINGS and "auto" not in api.default_encodings()
+    monkeypatch.setattr(auto, "RULES", {})
     sc = load("paper-until").with_(horizon=6)
     rows = {e: api.solve(sc, e, relaxation=False) for e in ("auto", "product-relaxed", "direct-tight")}
     r = rows["auto"]
-    assert r["auto_choice"] in ("product-relaxed", "direct-tight") and r["auto_reason"]
+    assert r["auto_choice"] in ("product-relaxed", "direct-tight") and "automaton states" in r["auto_reason"]
     chosen = rows[r["auto_choice"]]
     assert (r["status"], r["binaries"], r["constraints"]) == (chosen["status"], chosen["binaries"], chosen["constraints"])
     assert r["objective"] == pytest.approx(chosen["objective"], rel=1e-6)
@@ -220,7 +223,8 @@ def test_each_model_gets_its_own_rule_and_a_rule_without_probe_costs_nothing():
     assert res["rules"]["fixed"]["probe_seconds"] == 0.0 and res["rules"]["fixed"]["fallback"] == "direct"
     assert res["rules"]["free"]["automaton_choice"] in ("product", "product-relaxed")
     assert res["rule_time"] == pytest.approx(res["vbs_time"]) and res["closed"] == pytest.approx(1.0)
-    assert auto.choose(5, None, probe_seconds=0.0, fallback="direct") == ("direct", "the rule does not translate")
+    assert auto.choose(5, None, probe_seconds=0.0, fallback="direct") == (
+        "direct", "the rule picks direct without translating")
     assert "RULES = " in selector.render_models(res)
 
 
@@ -266,3 +270,71 @@ def test_the_automaton_encodings_are_known_whatever_was_imported_first():
     code = "from footstep_ltl.bench import study; print(','.join(study.automaton_encodings()))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip().split(",") == ["product", "product-relaxed"]
+
+
+@pytest.mark.fast
+def test_a_translation_reused_from_another_case_is_charged_what_it_cost():
+    """Two cases with the same formula (a feasible and an infeasible horizon) run in one worker:
+    the first computes Spot's translation (8 s), the second finds it cached (0 s in its rows).
+    Both cases' product runs are charged the 8 s; the study used to charge the second nothing,
+    a free translation that made the products look 8 s faster where a worker happened to run
+    the cases in that order."""
+    rows = []
+    for case, cached in (("visit-k4-feasible-fixed-N11", False), ("visit-k4-infeasible-fixed-N8", True)):
+        for enc in selector.ENCODINGS:
+            prod = not enc.startswith("direct")
+            r = _row(case, enc, 1.0, states=17, subformulas=9, translate=8.0 if prod and not cached else 0.0)
+            r.update(formula="F R1 & F R2", semantics="ltlf",
+                     translation_cached=(cached or enc == "product-relaxed") if prod else None)
+            rows.append(r)
+    d = pd.DataFrame(rows)
+    assert study.product_translation(d).to_dict() == {"visit-k4-feasible-fixed-N11": 8.0,
+                                                      "visit-k4-infeasible-fixed-N8": 8.0}
+    tot = study.with_total_time(d).set_index(["case", "encoding"])["solve_seconds"]
+    assert tot[("visit-k4-infeasible-fixed-N8", "product")] == pytest.approx(9.0)
+    assert tot[("visit-k4-infeasible-fixed-N8", "direct")] == pytest.approx(1.0)
+    # another automaton of the same formula (another map's letters) is another translation
+    other = d.copy()
+    other.loc[other["case"].str.contains("infeasible"), "automaton_states"] = 5
+    assert study.product_translation(other)["visit-k4-infeasible-fixed-N8"] == 0.0
+
+
+def test_the_shipped_rule_builds_direct_without_translating():
+    """The study's rule for both base models: ``direct``, no probe (no translation time, no
+    automaton in the row)."""
+    sc = load("paper-until").with_(horizon=6)
+    for heading in ("free", "fixed"):
+        inst = api.build(sc.with_(heading=heading), "auto")
+        assert inst.facts["auto_choice"] == "direct", heading
+        assert inst.facts["auto_reason"] == "the rule picks direct without translating"
+        assert inst.facts["translate_seconds"] == 0.0 and "automaton_states" not in inst.facts
+        direct = api.build(sc.with_(heading=heading), "direct")
+        assert inst.facts["encoding_constraints"] == direct.facts["encoding_constraints"]
+        assert (inst.model.n_vars, len(inst.model.rows)) == (direct.model.n_vars, len(direct.model.rows))
+
+
+@pytest.mark.fast
+def test_a_rule_is_judged_on_the_families_it_was_not_fitted_on():
+    """Held out family by family: where every family's products are fast exactly when the
+    automaton is small, the rule fitted on the others carries over and closes the gap; where
+    the family decides (the same automaton sizes, the winner alternating by family), a rule
+    fitted on the other families picks the wrong encoding and closes none of it."""
+    grid = {"probe_seconds": (0.0, 2.0), "feature": ("states",), "per_subformula": (1.0,),
+            "automaton_choice": ("product",), "fallback": ("direct",)}
+
+    def table(by_family):
+        rows = []
+        for f, fam in enumerate(("visit", "window", "u-left", "tv-uu")):
+            for k, states in ((1, 3), (2, 40)):
+                small = states <= 5
+                prod_fast = (f % 2 == 0) if by_family else small
+                for enc in selector.ENCODINGS:
+                    fast = enc.startswith("direct") != prod_fast
+                    rows.append(_row(f"{fam}-k{k}-feasible-fixed-N9", enc, 1.0 if fast else 5.0, states=states))
+        return selector.matrix(pd.DataFrame(rows))
+    good = selector.held_out_families(table(by_family=False), grid)
+    assert good["families"] == 4 and good["closed"] == pytest.approx(1.0)
+    bad = selector.held_out_families(table(by_family=True), grid)
+    assert bad["closed"] <= 0.0
+    unnamed = table(False)
+    assert selector.held_out_families(unnamed.set_axis([f"case{i}" for i in range(len(unnamed))]), grid) is None
