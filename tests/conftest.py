@@ -14,6 +14,15 @@ def quad():
 
 
 @pytest.fixture(scope="session")
+def quad_fixed(quad):
+    """The test map on the fixed-heading base model (every footstep keeps the start's heading:
+    no sin/cos segments), for the tests of the LTL layer: what they check (the encodings'
+    agreement, the semantics of each operator) acts on H alone, and the fixed-heading model
+    solves these instances two to four times sooner. The base model's own tests use ``quad``."""
+    return quad.with_(heading="fixed")
+
+
+@pytest.fixture(scope="session")
 def until_small():
     """The paper's map A at a horizon of 7 (the until scenario cut short)."""
     return load("paper-until").with_(horizon=7)

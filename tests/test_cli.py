@@ -11,6 +11,8 @@ from footstep_ltl.scenario import scenario_dir
 
 DATA = Path(__file__).parent / "data"
 QUAD = str(DATA / "quad.toml")
+#: the same map on the fixed-heading model, for the tests of what a command prints and passes on
+QUAD_FIXED = str(DATA / "quad-fixed.toml")
 
 SOLVE_KEYS = {"scenario", "formula", "encoding", "formulation", "solver", "status", "objective",
               "dual_bound", "gap", "build_seconds", "solve_seconds", "nodes", "binaries",
@@ -58,7 +60,7 @@ def test_time_limit_is_reported_as_such(capsys):
 
 
 def test_compare_json(capsys):
-    code, out, _ = run(capsys, "compare", QUAD, "--formula", "(R1 | R4) U R2", "--json")
+    code, out, _ = run(capsys, "compare", QUAD_FIXED, "--formula", "(R1 | R4) U R2", "--json")
     res = json.loads(out)
     assert code == 0 and res["agree"] is True
     assert [(r["encoding"], r["formulation"] == "paper") for r in res["rows"]] == [
@@ -240,7 +242,7 @@ def test_cross_says_when_randltl_makes_fewer_formulas_than_asked(capsys, tmp_pat
 
 
 def test_solver_seed_reaches_solve_and_compare(capsys):
-    code, out, _ = run(capsys, "solve", QUAD, "--solver-seed", "3", "--json")
+    code, out, _ = run(capsys, "solve", QUAD_FIXED, "--solver-seed", "3", "--json")
     assert code == 0 and json.loads(out)["solver_seed"] == 3
-    code, out, _ = run(capsys, "compare", QUAD, "--encodings", "direct,product", "--solver-seed", "2", "--json")
+    code, out, _ = run(capsys, "compare", QUAD_FIXED, "--encodings", "direct,product", "--solver-seed", "2", "--json")
     assert code == 0 and {r["solver_seed"] for r in json.loads(out)["rows"]} == {2}

@@ -1,4 +1,5 @@
-"""Every encoding, every operator, both formulations: the same optimum on small instances."""
+"""Every encoding, every operator, both formulations: the same optimum on small instances (the
+operators on the fixed-heading base model, a few also on the full one)."""
 import pytest
 
 from footstep_ltl import api
@@ -35,17 +36,22 @@ OPERATOR_FORMULAS = [
 ]
 
 
-@pytest.mark.parametrize("formula", OPERATOR_FORMULAS)
-def test_encodings_agree_on_every_operator(quad, formula):
-    rows = _agree(quad, formula)
+#: the operators also checked on the full model (heading free), beside the fixed heading
+FULL_MODEL_OPERATORS = ["R1 U R2", "F(R1 & X[!] R2)", "GF R2"]
+
+
+@pytest.mark.parametrize("heading, formula", [("fixed", f) for f in OPERATOR_FORMULAS]
+                         + [("free", f) for f in FULL_MODEL_OPERATORS])
+def test_encodings_agree_on_every_operator(quad, heading, formula):
+    rows = _agree(quad.with_(heading=heading), formula)
     assert all(r["status"] in ("optimal", "infeasible") for r in rows)
     for r in rows:
         if r["status"] == "optimal":
             assert r["trace_ok"] and r["plan_ok"]
 
 
-def test_unsatisfiable_formula_all_infeasible(quad):
-    rows = _agree(quad, "F(R1 & R2)")  # two regions at one footstep: impossible
+def test_unsatisfiable_formula_all_infeasible(quad_fixed):
+    rows = _agree(quad_fixed, "F(R1 & R2)")  # two regions at one footstep: impossible
     assert {r["status"] for r in rows} == {"infeasible"}
 
 
@@ -61,24 +67,24 @@ def test_true_adds_nothing(quad):
     assert rows[0]["constraints"] == base.constraints
 
 
-def test_rejecting_sink(quad):
+def test_rejecting_sink(quad_fixed):
     # "never R4": the automaton's R4 transitions lead to a rejecting sink, which is dropped
-    rows = _agree(quad, "G !R4")
+    rows = _agree(quad_fixed, "G !R4")
     prod = [r for r in rows if r["encoding"] == "product"][0]
     assert prod["automaton_states"] == 2 and "R4" not in prod["trace"]
 
 
-def test_strong_versus_weak_next_at_the_last_position(quad):
-    weak = _agree(quad, "F(R2 & X false)")   # X false holds only at the last position
-    strong = _agree(quad, "F(R2 & X[!] true)")  # X[!] true fails only there
+def test_strong_versus_weak_next_at_the_last_position(quad_fixed):
+    weak = _agree(quad_fixed, "F(R2 & X false)")   # X false holds only at the last position
+    strong = _agree(quad_fixed, "F(R2 & X[!] true)")  # X[!] true fails only there
     assert weak[0]["trace"][-1] == "R2"
     assert strong[0]["status"] == "optimal"
     assert any(r == "R2" for r in strong[0]["trace"][:-1])
-    assert _agree(quad.with_(horizon=5), "G X[!] true")[0]["status"] == "infeasible"
+    assert _agree(quad_fixed.with_(horizon=5), "G X[!] true")[0]["status"] == "infeasible"
 
 
-def test_proposition_absent_from_the_plan(quad):
-    rows = _agree(quad, "G !R3 & F R2")
+def test_proposition_absent_from_the_plan(quad_fixed):
+    rows = _agree(quad_fixed, "G !R3 & F R2")
     assert all("R3" not in r["trace"] for r in rows)
 
 

@@ -167,9 +167,9 @@ def test_reach_cli(capsys):
     ("GF R2", "optimal", "optimal"),                 # both mean R2 at the end, in both semantics
     ("FG R2", "optimal", "optimal"),
 ])
-def test_semantics_differ_where_they_should(quad, formula, ltlf, stutter):
-    a = _agree(quad, formula, "ltlf")
-    b = _agree(quad, formula, "stutter")
+def test_semantics_differ_where_they_should(quad_fixed, formula, ltlf, stutter):
+    a = _agree(quad_fixed, formula, "ltlf")
+    b = _agree(quad_fixed, formula, "stutter")
     if ltlf:
         assert {r["status"] for r in a} == {ltlf}
     if stutter:
@@ -199,8 +199,8 @@ def test_stutter_evaluator_agrees_with_spot_on_lasso_words(spot_in_process):
     assert ok and not errors
 
 
-def test_cross_under_stutter_semantics(quad):
-    res = cross_mod.cross(quad.with_(horizon=5), 5, seed=2, size=(4, 10), semantics="stutter", quiet=True)
+def test_cross_under_stutter_semantics(quad_fixed):
+    res = cross_mod.cross(quad_fixed.with_(horizon=5), 5, seed=2, size=(4, 10), semantics="stutter", quiet=True)
     assert res["counts"]["disagree"] == 0
 
 

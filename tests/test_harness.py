@@ -28,12 +28,12 @@ repeat = {repeat}
 time_limit = 60.0
 
 [[cases]]
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 horizons = [5, 6]
 
 [[cases]]
 name = "until"
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 formula = "(R1 | R4) U R2"
 horizon = 5
 ''')

@@ -16,7 +16,8 @@ from footstep_ltl.bench.table import read
 from footstep_ltl.cli import main
 
 DATA = Path(__file__).parent / "data"
-QUAD = str(DATA / "quad.toml")
+# the fixed-heading quad: these tests are about tables, not the footstep model
+QUAD = str(DATA / "quad-fixed.toml")
 
 
 def _formulas(tmp_path, n=2):
