@@ -16,7 +16,7 @@ import pandas as pd  # noqa: E402
 from ..status import Status  # noqa: E402
 from . import stats  # noqa: E402
 from .stats import with_configs  # noqa: E402
-from .table import read, read_checked  # noqa: E402
+from .table import read, read_checked, translation_charge  # noqa: E402
 from .figstyle import MARKERS, WIDTH, _clock, _encodings, _marker, _save  # noqa: E402,F401
 
 def _configs(df, order: list[str] | None = None) -> list[tuple[str, str]]:
@@ -187,6 +187,7 @@ def time_breakdown(df, out):
     fig, axes = plt.subplots(rows, cols, figsize=(WIDTH * cols / 1.6, 2.4 * rows), squeeze=False)
     for ax in axes.flat[len(cases):]:
         ax.axis("off")
+    df = df.assign(translate_seconds=translation_charge(df))  # a cached translation at its cost
     for ax, case in zip(axes.flat, cases):
         d = df[df["case"] == case].groupby("config")[["translate_seconds", "build_seconds", "solve_seconds"]].median()
         d = d.reindex([e for e in encs if e in d.index]).fillna(0.0)

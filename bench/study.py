@@ -27,6 +27,7 @@ import pandas as pd
 from ..status import Status
 from . import stats
 from .figstyle import WIDTH, _clock, _encodings, _marker, _save
+from .table import translation_charge
 
 #: the case names of the ``families`` generator
 CASE = re.compile(r"^(?P<family>.+)-k(?P<k>\d+)-(?P<variant>feasible|infeasible)-(?P<heading>fixed|free)-N(?P<N>\d+)$")
@@ -66,27 +67,6 @@ def automaton_encodings() -> list[str]:
     from .. import automata  # noqa: F401  (registers the product encodings)
     from ..encodings.base import ENCODINGS
     return [n for n, cls in ENCODINGS.items() if cls.group == "automaton"]
-
-
-#: what identifies one translation across a table's rows: the formula, its semantics and the
-#: automaton it gave (the letters, the map's regions, are not in the rows; the automaton's size
-#: stands for them)
-TRANSLATION = ("formula", "semantics", "automaton_states", "automaton_transitions")
-
-
-def translation_charge(d: pd.DataFrame) -> pd.Series:
-    """Per row, the time of the Spot translation its run used. A run that translated is charged
-    its own time; one that reused the process's cached translation (``translation_cached``: 0 s
-    in the row) is charged what that translation cost where it was computed, the largest over
-    the table's uncached rows of the same :data:`TRANSLATION`, so that the order in which a
-    worker ran the cases gives no encoding a free translation."""
-    t = pd.to_numeric(d["translate_seconds"], errors="coerce")
-    if "translation_cached" not in d.columns or not all(c in d.columns for c in TRANSLATION):
-        return t
-    cached = d["translation_cached"].map(lambda v: str(v).strip().lower() in ("true", "1", "1.0"))
-    key = pd.Series(["|".join(map(str, v)) for v in d[list(TRANSLATION)].itertuples(index=False)], index=d.index)
-    computed = t[~cached].groupby(key[~cached]).max()
-    return t.where(~cached, key.map(computed)).fillna(t)
 
 
 def product_translation(d: pd.DataFrame) -> pd.Series:

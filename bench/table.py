@@ -162,6 +162,27 @@ def row_digest(row: dict) -> str:
     return instance_digest(data, sem if isinstance(sem, str) and sem else "ltlf")
 
 
+#: what identifies one translation across a table's rows: the formula, its semantics and the
+#: automaton it gave (the letters, the map's regions, are not in the rows; the automaton's size
+#: stands for them)
+TRANSLATION = ("formula", "semantics", "automaton_states", "automaton_transitions")
+
+
+def translation_charge(d: pd.DataFrame) -> pd.Series:
+    """Per row, the time of the Spot translation its run used. A run that translated is charged
+    its own time; one that reused the process's cached translation (``translation_cached``: 0 s
+    in the row) is charged what that translation cost where it was computed, the largest over
+    the table's uncached rows of the same :data:`TRANSLATION`, so that the order in which a
+    worker ran the cases gives no encoding a free translation."""
+    t = pd.to_numeric(d["translate_seconds"], errors="coerce")
+    if "translation_cached" not in d.columns or not all(c in d.columns for c in TRANSLATION):
+        return t
+    cached = d["translation_cached"].map(lambda v: str(v).strip().lower() in ("true", "1", "1.0"))
+    key = pd.Series(["|".join(map(str, v)) for v in d[list(TRANSLATION)].itertuples(index=False)], index=d.index)
+    computed = t[~cached].groupby(key[~cached]).max()
+    return t.where(~cached, key.map(computed)).fillna(t)
+
+
 def with_digests(df: pd.DataFrame) -> pd.DataFrame:
     """The table with every row's ``instance_digest`` (computed where the table lacks it)."""
     df = df.copy()
