@@ -517,6 +517,10 @@ def cmd_auto_fit(args) -> int:
     from .bench.selector import fit_by_model, held_out_families, matrix, measured_auto, render_models, reproducible
     from .bench.table import read_checked
     df = read_checked(args.table)
+    missing = [c for c in ("formula_subformulas", "automaton_states") if c not in df.columns]
+    if missing:
+        raise InputError(f"{args.table}: no column {', '.join(missing)} (the rule reads the formula's and the "
+                         "automaton's sizes, which tables of older versions do not record)")
     m = matrix(df)
     if not len(m):
         raise InputError(f"{args.table}: no instance that every encoding ran")

@@ -162,10 +162,13 @@ def test_auto_fit_reads_a_saved_table_and_refuses_what_is_not_one(tmp_path, caps
     out = capsys.readouterr().out
     assert "2 instances" in out and "VBS 1.000" in out and "closes 1.00 of the gap" in out
     assert "'automaton_choice': 'product-relaxed'" in out  # product is slow on b: relaxed is chosen
-    for bad in (tmp_path / "missing.csv", Path(__file__)):
+    old = tmp_path / "old.csv"  # a table of a version that did not record the formula's size
+    pd.DataFrame(rows).drop(columns=["formula_subformulas"]).to_csv(old, index=False)
+    for bad in (tmp_path / "missing.csv", Path(__file__), old):
         assert main(["auto-fit", str(bad)]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "Traceback" not in err
+    assert "no column formula_subformulas" in err
 
 
 @pytest.mark.fast
