@@ -7,6 +7,7 @@ every figure of ``compare`` plus where and how it was measured.
 """
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 from functools import lru_cache
 import math
@@ -373,6 +374,9 @@ def _progress(total: int, quiet: bool):
 
 #: seconds to wait for a Dask scheduler to answer
 CLUSTER_TIMEOUT = 10
+#: seconds an interrupted run gives the Dask client to close (Dask's default is twice the
+#: connection timeout, and a user who pressed Ctrl-C waits for it)
+CLOSE_TIMEOUT = 5
 
 
 def check_cluster(address: str) -> None:
@@ -459,13 +463,19 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
     try:
         if cluster is not None:
             from dask.distributed import Client, as_completed
-            with Client(cluster, timeout=CLUSTER_TIMEOUT) as client:
+            client = Client(cluster, timeout=CLUSTER_TIMEOUT)
+            try:
                 check_workers(client)
                 futures = client.map(execute_remote, runs, expected=versions(), pure=False,
                                      retries=RETRIES)
                 of = dict(zip(futures, runs))
                 for fut in as_completed(futures):
                     finish_future(of[fut], fut)
+            except BaseException:  # Ctrl-C, or a cluster lost: the finished rows are on disk;
+                with contextlib.suppress(Exception):  # closing must not outlast a short bound
+                    client.close(timeout=CLOSE_TIMEOUT)
+                raise
+            client.close()
         elif jobs > 1:
             from concurrent.futures import ProcessPoolExecutor, as_completed as done
             pool = ProcessPoolExecutor(jobs)
