@@ -237,7 +237,9 @@ def test_a_killed_worker_loses_no_row_and_a_resumed_run_completes_the_table(tmp_
     out = tmp_path / "t.csv"
     argv = [sys.executable, "-m", "footstep_ltl.cli", "bench", str(suite), "--out", str(out), "--quiet",
             "--cluster", cluster.address]
-    bench = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # -X faulthandler: if bench hangs after Ctrl-C, SIGABRT makes it print every thread's stack
+    bench = subprocess.Popen([sys.executable, "-X", "faulthandler"] + argv[1:], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
     try:
         _wait_rows(out, 2, bench)
         # the worker process dies mid-run; its nanny starts another, which goes on
@@ -251,7 +253,13 @@ def test_a_killed_worker_loses_no_row_and_a_resumed_run_completes_the_table(tmp_
         stopped_at = _rows(out)
         assert stopped_at < total, "the suite finished before the worker was killed"
         bench.send_signal(signal.SIGINT)
-        assert bench.wait(timeout=60) == 130, bench.communicate()
+        try:
+            code = bench.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            bench.send_signal(signal.SIGABRT)
+            _, err = bench.communicate(timeout=30)
+            pytest.fail("bench still ran 60 s after Ctrl-C; its threads:\n" + err[-6000:])
+        assert code == 130, bench.communicate()
     finally:
         if bench.poll() is None:
             bench.kill()
