@@ -13,7 +13,10 @@ from functools import lru_cache
 import math
 from pathlib import Path
 import platform
+import signal
 import sys
+import threading
+import time
 import tomllib
 import traceback
 
@@ -428,6 +431,41 @@ def stop_pool(pool) -> None:
             proc.terminate()
 
 
+#: how often a loop that waits for runs looks whether Ctrl-C was pressed (s)
+POLL_SECONDS = 0.1
+
+
+@contextlib.contextmanager
+def ctrl_c_flag():
+    """An Event set by Ctrl-C (SIGINT) while the block runs, besides the KeyboardInterrupt.
+
+    Python raises KeyboardInterrupt wherever the main thread is when it handles the signal;
+    raised inside a finalizer (``__del__``, a weakref callback) it is printed as "Exception
+    ignored" and lost (Python's reference, ``object.__del__``). The flag is not lost, and the
+    loops that wait for runs look at it between polls. Where SIGINT is ignored or handled by
+    someone else's handler, that stays so (the handler is chained)."""
+    stop = threading.Event()
+    old = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(old):
+        yield stop  # signals reach the main thread only; SIG_IGN and SIG_DFL stay as they are
+        return
+
+    def handler(signum, frame):
+        stop.set()
+        old(signum, frame)  # Python's default handler raises KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield stop
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def _raise_if(stop: threading.Event) -> None:
+    if stop.is_set():
+        raise KeyboardInterrupt
+
+
 def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | None = None,
              resume: bool = False, quiet: bool = False) -> list[dict]:
     """Execute runs, appending each finished row to ``out`` (here, in this process, whatever
@@ -460,7 +498,7 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
             row = infra_row(run, exc)
         finish(row)
 
-    try:
+    with ctrl_c_flag() as stop, contextlib.closing(bar):
         if cluster is not None:
             from dask.distributed import Client, as_completed
             client = Client(cluster, timeout=CLUSTER_TIMEOUT)
@@ -469,30 +507,39 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
                 futures = client.map(execute_remote, runs, expected=versions(), pure=False,
                                      retries=RETRIES)
                 of = dict(zip(futures, runs))
-                for fut in as_completed(futures):
-                    finish_future(of[fut], fut)
+                waiting = as_completed(futures)
+                while not waiting.is_empty():
+                    batch = waiting.next_batch(block=False)
+                    for fut in batch:
+                        finish_future(of[fut], fut)
+                    _raise_if(stop)
+                    if not batch:
+                        time.sleep(POLL_SECONDS)
             except BaseException:  # Ctrl-C, or a cluster lost: the finished rows are on disk;
                 with contextlib.suppress(Exception):  # closing must not outlast a short bound
                     client.close(timeout=CLOSE_TIMEOUT)
                 raise
             client.close()
         elif jobs > 1:
-            from concurrent.futures import ProcessPoolExecutor, as_completed as done
+            from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
             pool = ProcessPoolExecutor(jobs)
             try:
                 futs = {pool.submit(execute, r): r for r in runs}
-                for fut in done(futs):
-                    finish_future(futs[fut], fut)
+                pending = set(futs)
+                while pending:
+                    finished, pending = wait(pending, POLL_SECONDS, FIRST_COMPLETED)
+                    for fut in finished:
+                        finish_future(futs[fut], fut)
+                    _raise_if(stop)
             except BaseException:  # Ctrl-C (here or in a worker): no queued run starts, none in
                 stop_pool(pool)   # flight is written, the finished rows are on disk
                 raise
             pool.shutdown()
         else:
             for r in runs:
+                _raise_if(stop)
                 bar.set_description_str(f"{r.case} {r.encoding}")
                 finish(execute(r))
-    finally:
-        bar.close()
     return rows
 
 

@@ -258,7 +258,8 @@ def test_a_killed_worker_loses_no_row_and_a_resumed_run_completes_the_table(tmp_
         except subprocess.TimeoutExpired:
             bench.send_signal(signal.SIGABRT)
             _, err = bench.communicate(timeout=30)
-            pytest.fail("bench still ran 60 s after Ctrl-C; its threads:\n" + err[-6000:])
+            err = "\n".join(line for line in err.splitlines() if not line.startswith("Extension modules"))
+            pytest.fail("bench still ran 60 s after Ctrl-C; its output and threads:\n" + err[-12000:])
         assert code == 130, bench.communicate()
     finally:
         if bench.poll() is None:

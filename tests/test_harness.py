@@ -418,6 +418,33 @@ horizons = [6, 7, 8, 9, 10]
     assert len(todo) == total - len(df) and not df.duplicated(["case", "encoding"]).any()
 
 
+@pytest.mark.fast
+def test_a_ctrl_c_lost_in_a_finalizer_still_stops_the_wait(monkeypatch):
+    """Python handles SIGINT wherever the main thread is; if that is a finalizer, the
+    KeyboardInterrupt is printed as ignored and lost (seen: bench waiting for a Dask cluster
+    went on after Ctrl-C). The flag of ``ctrl_c_flag`` is not lost, and the loops that wait for
+    runs raise from it."""
+    import signal
+    import sys
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals are handled in the main thread only")
+    lost = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: lost.append(u.exc_type))
+
+    class Finalized:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGINT)  # handled here, inside __del__
+            sum(range(10))
+
+    with harness.ctrl_c_flag() as stop:
+        Finalized()  # collected at once, its __del__ runs and the KeyboardInterrupt is lost
+        assert lost == [KeyboardInterrupt] and stop.is_set()
+        with pytest.raises(KeyboardInterrupt):
+            harness._raise_if(stop)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+
+
 def test_a_run_whose_translation_hit_the_limit_is_done_for_resume(tmp_path):
     """A product run whose Spot translation exceeds the limit ends before the solver: its row
     still carries the run's key (the solver seed among it), so --resume does not run it again
