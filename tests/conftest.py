@@ -1,10 +1,23 @@
 from pathlib import Path
+import signal
+import threading
 
 import pytest
 
 from footstep_ltl import load
 
 DATA = Path(__file__).parent / "data"
+
+
+def pytest_configure(config):
+    """Ctrl-C as from a terminal. Tests send SIGINT to the programs they start; a suite started
+    in the background (bash runs a command with ``&`` and no job control with SIGINT ignored,
+    and every child inherits that) would make those programs deaf to it, so a test would wait
+    for a stop that never comes. The suite's processes take Python's default handler back,
+    and the programs they start begin with SIGINT at its default (bash's manual, "Signals")."""
+    if threading.current_thread() is threading.main_thread() and \
+            signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")
