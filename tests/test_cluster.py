@@ -33,7 +33,7 @@ repeat = {repeat}
 time_limit = 60.0
 
 [[cases]]
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 horizons = {horizons}
 ''')
     return p

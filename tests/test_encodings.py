@@ -178,16 +178,16 @@ def test_max_stride_bounds_every_feasible_step(until_small):
     assert 0.4 < longest <= bound
 
 
-@pytest.mark.parametrize("formula", ["R1 U R2", "F R4", "G(R4 -> X R2)"])
-def test_relaxation_bounds_hold_and_come_from_the_solved_model(quad, formula):
-    rows = api.compare(quad.with_(formula=formula))["rows"]
+@pytest.mark.parametrize("heading, formula", [("free", "R1 U R2"), ("fixed", "F R4"), ("fixed", "G(R4 -> X R2)")])
+def test_relaxation_bounds_hold_and_come_from_the_solved_model(quad, heading, formula):
+    rows = api.compare(quad.with_(formula=formula, heading=heading))["rows"]
     for r in rows:
         assert r["status"] == "optimal"
         opt = r["objective"]
         tol = 1e-6 * max(1, abs(opt))
         assert r["relaxation_bound"] <= opt + tol
         assert r["root_bound"] <= opt + tol
-        assert 0 <= r["relaxation_gap"] <= 1 and r["root_gap"] >= -1e-6
+        assert -1e-6 <= r["relaxation_gap"] <= 1 and r["root_gap"] >= -1e-6  # a tight relaxation: 0 within the tolerance
         # the relaxation is the same model: same variables and rows handed to SCIP
         assert (r["relaxation_vars"], r["relaxation_constraints"]) == (r["solver_vars"], r["solver_constraints"])
         assert r["relaxation_solver"] == "scip (integrality dropped)" and r["relaxation_seconds"] >= 0

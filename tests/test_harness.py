@@ -138,12 +138,12 @@ def test_bench_cli_and_figures_from_saved_table(tmp_path, capsys):
     assert "| quad-N5 | direct-tight |" in summary and "ratio" in summary
 
 
-def test_cross_agrees_on_random_formulas(quad):
-    res = cross_mod.cross(quad.with_(horizon=5), 6, seed=11, size=(4, 10), quiet=True)
+def test_cross_agrees_on_random_formulas(quad_fixed):
+    res = cross_mod.cross(quad_fixed.with_(horizon=5), 6, seed=11, size=(4, 10), quiet=True)
     assert res["counts"]["disagree"] == 0
     assert len(res["rows"]) == 6 * (len(api.default_encodings()) + 1)  # and the reference row
     assert {r["formulation"] for r in res["rows"]} == {api.DEFAULT_FORMULATION, api.REFERENCE_FORMULATION}
-    assert res["formulas"] == cross_mod.random_formulas(quad.region_names, 6, 11, (4, 10))
+    assert res["formulas"] == cross_mod.random_formulas(quad_fixed.region_names, 6, 11, (4, 10))
 
 
 class _ForgetsTheFormula(Encoding):
@@ -154,9 +154,9 @@ class _ForgetsTheFormula(Encoding):
         return {}
 
 
-def test_cross_and_compare_report_a_wrong_encoding(quad, monkeypatch, capsys):
+def test_cross_and_compare_report_a_wrong_encoding(quad_fixed, monkeypatch, capsys):
     monkeypatch.setitem(api.ENCODINGS, "forgetful", _ForgetsTheFormula)
-    res = cross_mod.cross(quad, 1, 0, encodings=["direct-tight", "forgetful"], formulas=["F R4"], quiet=True,
+    res = cross_mod.cross(quad_fixed, 1, 0, encodings=["direct-tight", "forgetful"], formulas=["F R4"], quiet=True,
                           reference=None)
     assert res["counts"]["disagree"] == 1
     problems = res["disagreements"][0]["problems"]
@@ -164,7 +164,7 @@ def test_cross_and_compare_report_a_wrong_encoding(quad, monkeypatch, capsys):
     # an error (never reported as optimal), and the error is a disagreement
     assert any("forgetful: error" in p and "trace violates the formula" in p for p in problems)
     assert [r["status"] for r in res["rows"]] == ["optimal", "error"]
-    code = main(["compare", str(DATA / "quad.toml"), "--formula", "F R4",
+    code = main(["compare", str(DATA / "quad-fixed.toml"), "--formula", "F R4",
                  "--encodings", "direct-tight,forgetful", "--reference", "none"])
     assert code == 4 and "agree: NO" in capsys.readouterr().out
 
@@ -200,14 +200,14 @@ def test_csv_appender_extends_the_header_without_losing_rows(tmp_path):
     assert df["y"][1] == 2.0 and df["x"][2] == 3.0
 
 
-def test_python_api_returns_dataframes(quad, tmp_path):
+def test_python_api_returns_dataframes(quad_fixed, tmp_path):
     import footstep_ltl as fl
-    df = fl.compare(quad.with_(formula="R1 U R2", horizon=5), encodings=["direct", "product-relaxed"])
+    df = fl.compare(quad_fixed.with_(formula="R1 U R2", horizon=5), encodings=["direct", "product-relaxed"])
     assert isinstance(df, pd.DataFrame) and len(df) == 3 and df.attrs["agree"] is True  # with the reference
     assert df.attrs["verdict"] == "agree" and df.loc[2, "formulation"] == "paper"
-    one = fl.solve(str(DATA / "quad.toml"), encoding="direct-tight", relaxation=False)
+    one = fl.solve(str(DATA / "quad-fixed.toml"), encoding="direct-tight", relaxation=False)
     assert one.loc[0, "status"] == "optimal" and one.loc[0, "trace_ok"]
-    cr = fl.cross(quad.with_(horizon=5), random=2, seed=4, encodings=["direct", "direct-tight"])
+    cr = fl.cross(quad_fixed.with_(horizon=5), random=2, seed=4, encodings=["direct", "direct-tight"])
     assert len(cr) == 6 and cr.attrs["counts"]["disagree"] == 0 and "optimal_traces" in cr.attrs["diversity"]
     table = fl.run_suite(str(_suite(tmp_path)), str(tmp_path / "api.csv"))
     assert len(table) == 6 and set(table["encoding"]) == {"direct-tight", "product-relaxed"}
@@ -215,7 +215,7 @@ def test_python_api_returns_dataframes(quad, tmp_path):
 
 def test_cross_cli_writes_the_table_and_counts(tmp_path, capsys):
     out = tmp_path / "cross.csv"
-    code = main(["cross", str(DATA / "quad.toml"), "--random", "3", "--formula-seed", "5", "--horizon", "5",
+    code = main(["cross", str(DATA / "quad-fixed.toml"), "--random", "3", "--formula-seed", "5", "--horizon", "5",
                  "--size", "4:8", "--encodings", "direct,product-relaxed", "--out", str(out), "--quiet"])
     text = capsys.readouterr().out
     assert code == 0 and "0 disagreements" in text
@@ -227,7 +227,7 @@ def test_cross_cli_writes_the_table_and_counts(tmp_path, capsys):
 
 def test_cross_kind_suite_runs_through_bench(tmp_path, capsys):
     p = tmp_path / "rs.toml"
-    p.write_text(f'name = "rs"\n[cross]\nscenario = "{DATA / "quad.toml"}"\nhorizon = 5\nrandom = 2\n'
+    p.write_text(f'name = "rs"\n[cross]\nscenario = "{DATA / "quad-fixed.toml"}"\nhorizon = 5\nrandom = 2\n'
                  'seed = 3\nsize = [4, 8]\nencodings = ["direct", "direct-tight"]\n')
     out = tmp_path / "rs.csv"
     assert main(["bench", str(p), "--out", str(out), "--quiet"]) == 0
@@ -250,7 +250,7 @@ encodings = ["direct", "direct-tight"]
 time_limit = 60.0
 
 [[cases]]
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 formula = "F R4"
 horizons = [5, 6]
 '''
@@ -325,7 +325,7 @@ def test_cross_from_a_formula_file_with_jobs_and_resume(tmp_path, capsys):
     formulas = tmp_path / "f.txt"
     formulas.write_text("# two formulas\nF R4\n\nG !R4\n")
     out = tmp_path / "x.csv"
-    argv = ["cross", str(DATA / "quad.toml"), "--formulas", str(formulas), "--horizon", "5",
+    argv = ["cross", str(DATA / "quad-fixed.toml"), "--formulas", str(formulas), "--horizon", "5",
             "--encodings", "direct,product", "--jobs", "2", "--out", str(out), "--quiet"]
     assert main(argv) == 0
     assert "2 formulas x 2 encodings + direct/paper" in capsys.readouterr().out
@@ -347,7 +347,7 @@ def test_a_run_that_raises_is_an_error_row_and_the_sweep_goes_on(tmp_path, monke
 name = "s"
 encodings = ["direct", "product"]
 [[cases]]
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 formula = "F R4"
 horizon = 5
 ''')
@@ -474,7 +474,7 @@ time_limit = 60.0
 
 [[cases]]
 name = "visit"
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 horizon = 4
 mission = [{{pattern = "visit", locations = ["R2"]}}]
 ''')

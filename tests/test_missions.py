@@ -13,7 +13,7 @@ from footstep_ltl.patterns import PATTERNS, Mission
 from footstep_ltl.scenario import from_dict
 
 DATA = Path(__file__).parent / "data"
-QUAD = (DATA / "quad.toml").read_text()
+QUAD = (DATA / "quad-fixed.toml").read_text()
 
 
 def run(capsys, *argv):
@@ -134,7 +134,7 @@ encodings = ["direct-tight", "product"]
 
 [[cases]]
 name = "quad-ordered"
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 horizon = 5
 mission = [{{pattern = "ordered-visit", locations = ["R2", "R4"]}}]
 
@@ -147,7 +147,7 @@ mission = [{{pattern = "visit", locations = ["R2"]}}]
 
 [[cases]]
 name = "quad-patrolling"
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 horizon = 5
 mission = [{{pattern = "patrolling", locations = ["R2", "R4"]}}]
 ''')

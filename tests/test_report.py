@@ -51,7 +51,7 @@ formula = "F R4 & F R3"
 horizon = 7
 
 [[cases]]
-scenario = "{DATA / 'quad.toml'}"
+scenario = "{DATA / 'quad-fixed.toml'}"
 horizon = 5
 ''')
     out = tmp / "seeded.csv"
