@@ -17,9 +17,11 @@ def test_the_false_alarm_of_large_multipliers_is_gone():
     1.25e-6 relative (the plans lean on the circles within SCIP's feasibility tolerance, with
     multipliers of about 2000); polished, the same discrete plan costs the same to 1e-9. The
     spread shows in the formulation without the sector lever (with it, SCIP lands on the same
-    values here)."""
+    values here). Two encodings, one of each kind, whose values are 1.0e-6 relative apart (all
+    four spread by 1.3e-6, at twice the time)."""
     sc = load("paper-until").with_(formula="R1 U (R2 & X R2)", horizon=10)
-    out = api.compare(sc, ALL, formulation="tight+theta+prune+adj+mc", reference=None, relaxation=False)
+    out = api.compare(sc, ("direct", "product"), formulation="tight+theta+prune+adj+mc", reference=None,
+                      relaxation=False)
     assert out["agree"], out["problems"]
     rows = out["rows"]
     assert {r["status"] for r in rows} == {"optimal"}

@@ -37,11 +37,24 @@ def contact_free():
     return load("map-d-contact-free").with_(horizon=6)
 
 
+@pytest.fixture(scope="module")
+def contact_fixed(contact):
+    """Map D on the fixed-heading base model: for the test of free contact ordering, which
+    checks how the formula steers the foot binaries (the paper's rows, on the full model, are
+    tested with ``contact``); about three times sooner."""
+    return contact.with_(heading="fixed")
+
+
+@pytest.fixture(scope="module")
+def contact_free_fixed(contact_free):
+    return contact_free.with_(heading="fixed")
+
+
 ALTERNATE = "G(left -> X right) & G(right -> X left)"
 
 
-def test_foot_propositions_with_fixed_alternation(quad):
-    rows = _agree(quad, "G(left -> !R2)")
+def test_foot_propositions_with_fixed_alternation(quad_fixed):
+    rows = _agree(quad_fixed, "G(left -> !R2)")
     assert all(r["status"] == "optimal" for r in rows)
     plan = rows[0]
     assert plan["feet"] == ["left", "right"] * 3
@@ -60,7 +73,8 @@ def test_contact_ordering_with_the_papers_rows_alternates(contact):
     assert {r["status"] for r in _agree(contact, "F(left & X left)")} == {"infeasible"}
 
 
-def test_free_contact_ordering_is_steered_by_the_formula(contact, contact_free):
+def test_free_contact_ordering_is_steered_by_the_formula(contact_fixed, contact_free_fixed):
+    contact, contact_free = contact_fixed, contact_free_fixed
     alternating = _agree(contact, "true")[0]["objective"]
     spec = _agree(contact_free, ALTERNATE)
     assert spec[0]["feet"] == ["left", "right"] * 3
