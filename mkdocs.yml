@@ -53,6 +53,7 @@ nav:
       - reference/dataframes.md
       - reference/api.md
       - reference/agreement.md
+      - reference/portfolio.md
       - reference/tolerances.md
       - reference/scenario.md
       - reference/formula.md

@@ -205,7 +205,8 @@ def _case_runs(suite: str, data: dict, case: dict, where: str, rounds: tuple[int
     settings = {**data.get("settings", {}), **case.get("settings", {})}
     return [Run(suite=suite, case=cname, encoding=e, formulation=form, repeat=rep, solver=solver,
                 scenario_data=sc.to_dict(), time_limit=case.get("time_limit", tl), settings=dict(settings),
-                floor=bool(data.get("floor", False)), warm_start=ws, solver_seed=seed)
+                floor=bool(data.get("floor", False)), warm_start=ws, solver_seed=seed,
+                portfolio=case["portfolio"] if case.get("portfolio", 1) > 1 else None)
             for sc, cname in _expand_case(case, where)
             for rep in range(reps) for seed in range(nseeds) for form in forms for ws in warms
             for solver in chosen for e in encs]
@@ -280,7 +281,7 @@ def _meta(run: Run, start: str, where: dict, applied: bool | None) -> dict:
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat, "instance_digest": run.instance_digest,
             **where}
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
-                solver_seed=run.solver_seed,
+                solver_seed=run.solver_seed, portfolio=run.portfolio,
                 solver_name=run.solver, settings=str(run.settings or {}), settings_applied=applied,
                 scenario_data=run.scenario_data, command=run.command)
     return meta
@@ -295,10 +296,16 @@ def execute(run: Run) -> dict:
     applied = True
     if settings and not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
         settings, applied = None, False  # SCIP parameters mean nothing to this backend: recorded
+    kwargs = dict(encoding=run.encoding, formulation=run.formulation, solver=run.solver,
+                  time_limit=run.time_limit, settings=settings, floor=run.floor, semantics=run.semantics,
+                  warm_start=run.warm_start, relaxation=run.relaxation)
     try:
-        row = api.solve(sc, run.encoding, run.formulation, run.solver, run.time_limit,
-                        settings=settings, floor=run.floor, semantics=run.semantics,
-                        warm_start=run.warm_start, seed=run.solver_seed, relaxation=run.relaxation)
+        if run.portfolio:  # round s races seeds s*k .. s*k + k - 1: the rounds share no seed
+            from ..portfolio import race
+            k, s = run.portfolio, run.solver_seed or 0
+            row = {**race(sc, [s * k + i for i in range(k)], **kwargs), "solver_seed": run.solver_seed}
+        else:
+            row = api.solve(sc, seed=run.solver_seed, **kwargs)
     except Exception as exc:  # noqa: BLE001 - one run's failure must not end a sweep
         row = _crashed(sc, run, exc)
     return {**_meta(run, start, machine(), applied), **row}
@@ -466,6 +473,14 @@ def _raise_if(stop: threading.Event) -> None:
         raise KeyboardInterrupt
 
 
+def local_portfolios(runs: list[Run], cluster: str | None) -> None:
+    """InputError when runs with a portfolio would go to a cluster: a race forks its members,
+    which a Dask worker (a daemonic process) may not."""
+    if cluster is not None and any(r.portfolio for r in runs):
+        raise InputError("portfolio: a race starts processes of its own, which a Dask worker may "
+                         "not; run a suite with portfolio cases on local processes", "cluster")
+
+
 def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | None = None,
              resume: bool = False, quiet: bool = False) -> list[dict]:
     """Execute runs, appending each finished row to ``out`` (here, in this process, whatever
@@ -477,6 +492,7 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
         drop_status(out, Status.INFRA_ERROR)
         have = done_keys(out)
         runs = [r for r in runs if r.key() not in have]
+    local_portfolios(runs, cluster)
     for r in runs:
         r.jobs = jobs if cluster is None else f"dask:{cluster}"
     table = CsvAppender(out)

@@ -40,12 +40,14 @@ class Run:
     command: str = ""
     #: solve the continuous relaxation too (relaxation strength columns)
     relaxation: bool = True
+    #: a race of this many solver seeds, one process each (footstep_ltl.portfolio); None: one
+    portfolio: int | None = None
 
     #: the columns that identify a run in a table (for --resume): everything that makes two
     #: runs different, as the table writes it
     KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "warm_start", "repeat",
                                       "solver", "semantics", "settings", "time_limit", "seed",
-                                      "solver_seed", "formula", "instance_digest", "clock")
+                                      "solver_seed", "formula", "instance_digest", "portfolio", "clock")
 
     @property
     def formula(self) -> str:

@@ -78,7 +78,8 @@ SUITE = {"name": string, "description": lambda v: "a string" if not isinstance(v
 CASE = {"name": string, "scenario": string, "formula": string, "horizon": int_in(3, MAX_HORIZON),
         "horizons": ints_in(3, MAX_HORIZON), "goal": numbers(3), "encodings": strings,
         "formulations": strings, "generator": string, "time_limit": time_limit, "settings": table,
-        "mission": tables, "warm_starts": strings, "seeds": int_in(1, MAX_REPEAT)}
+        "mission": tables, "warm_starts": strings, "seeds": int_in(1, MAX_REPEAT),
+        "portfolio": int_in(1, 64)}
 CROSS = {"name": string, "scenario": string, "horizon": int_in(3, MAX_HORIZON),
          "random": int_in(1, 100_000), "seed": int_in(0, 2 ** 31 - 1), "size": size_range,
          "patterns": string, "formulas": string, "semantics": string, "encodings": strings,

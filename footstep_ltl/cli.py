@@ -151,8 +151,14 @@ def cmd_solve(args) -> int:
     api.check_encoding(args.encoding)
     api.check_semantics(args.semantics)
     solver = parse_solver(args.solver)
-    row = api.solve(sc, args.encoding, args.formulation, solver, args.time_limit, semantics=args.semantics,
-                    warm_start=args.warm_start, seed=args.solver_seed)
+    kwargs = dict(encoding=args.encoding, formulation=args.formulation, solver=solver,
+                  time_limit=args.time_limit, semantics=args.semantics, warm_start=args.warm_start)
+    if args.portfolio > 1:
+        from .portfolio import race
+        first = args.solver_seed or 0
+        row = race(sc, range(first, first + args.portfolio), **kwargs)
+    else:
+        row = api.solve(sc, seed=args.solver_seed, **kwargs)
     if args.json:
         print(json.dumps(_clean(row)))
     else:
@@ -173,6 +179,10 @@ def cmd_solve(args) -> int:
                 print("feet  " + " ".join("L" if f == "left" else "R" for f in row["feet"]))
             print("trace " + " ".join(row["trace"]) +
                   f"  (plan verified: {row.get('plan_ok')}, trace verified: {row.get('trace_ok')})")
+        if row.get("portfolio"):
+            print(f"portfolio of {row['portfolio']} seeds ({row['portfolio_seeds']}): seed "
+                  f"{row['portfolio_winner']} answered in {row['portfolio_wall_seconds']:.2f} s of wall time "
+                  f"({row['portfolio_statuses']})")
         if row.get("message"):
             print(row["message"])
     if args.plot and row.get("footsteps"):
@@ -438,6 +448,7 @@ def cmd_bench(args) -> int:
         return _bench_cross(suite, args)
     out = _out_path(args, f"results/{suite.name}.csv")
     if args.cluster is not None:
+        harness.local_portfolios(suite.runs, args.cluster)
         harness.check_cluster(args.cluster)
     prepare(out, args.resume, args.overwrite)
     rows = harness.run_runs(suite.runs, out, jobs=args.jobs, cluster=args.cluster,
@@ -663,6 +674,9 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("solve", help="solve one scenario with one encoding")
     _instance_args(s)
     s.add_argument("--plot", help="draw the plan to FILE.png (or .pdf)")
+    s.add_argument("--portfolio", type=_int_in("--portfolio", 1, 64), default=1, metavar="K",
+                   help="race K solver seeds (from --solver-seed on), one process each; the first proof "
+                        "wins (wall-clock time on K cores)")
     s.set_defaults(func=cmd_solve)
     c = sub.add_parser("compare", help="solve one scenario with several encodings and check they agree")
     _instance_args(c, many_encodings=True)

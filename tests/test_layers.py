@@ -27,7 +27,7 @@ ALLOWED = {
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
 CORE = {"errors", "registry", "tolerances", "timelimit", "formula", "patterns", "scenario", "status", "anytime", "inputs"}
-API = {"api", "verify", "warmstart", "polish", "agreement", "families"}
+API = {"api", "verify", "warmstart", "polish", "agreement", "families", "portfolio"}
 TOP = {"cli", "dataframes"}
 
 

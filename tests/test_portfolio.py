@@ -1,0 +1,124 @@
+"""The portfolio: k solver seeds raced in k processes; the first proof wins, the rest stop."""
+import os
+from pathlib import Path
+import time
+
+import psutil
+import pytest
+
+from footstep_ltl import api, portfolio
+from footstep_ltl.bench import harness
+from footstep_ltl.bench.table import done_keys, read
+from footstep_ltl.cli import main
+from footstep_ltl.errors import InputError
+from footstep_ltl.status import Status
+
+DATA = Path(__file__).parent / "data"
+
+
+def test_a_race_returns_a_verified_optimum_and_names_its_winner(quad_fixed):
+    sc = quad_fixed.with_(formula="F R4 & F R2", horizon=6)
+    alone = api.solve(sc, "direct", seed=0, relaxation=False)
+    row = portfolio.race(sc, [0, 1], encoding="direct", relaxation=False)
+    assert row["status"] == "optimal" and row["plan_ok"] and row["trace_ok"]
+    assert row["objective"] == pytest.approx(alone["objective"], rel=1e-6)
+    assert row["portfolio"] == 2 and row["portfolio_seeds"] == "0,1" and row["portfolio_winner"] in (0, 1)
+    ends = dict(e.split(":") for e in row["portfolio_statuses"].split(","))
+    assert ends[str(row["portfolio_winner"])] == "optimal" and set(ends) == {"0", "1"}
+    assert row["solver_seed"] == 0 and row["portfolio_wall_seconds"] > 0
+
+
+def _planted(answers):
+    """api.solve replaced, in the members too (they are forked): seed -> (seconds, row)."""
+    def solve(scenario, seed=None, **kwargs):
+        wait, row = answers[seed]
+        time.sleep(wait)
+        return {"solver_seed": seed, **row}
+    return solve
+
+
+def test_the_first_proof_wins_and_the_others_are_stopped(quad_fixed, monkeypatch):
+    monkeypatch.setattr(api, "solve", _planted({0: (60.0, {"status": Status.OPTIMAL, "objective": 1.0}),
+                                                1: (0.2, {"status": Status.OPTIMAL, "objective": 1.0})}))
+    t0 = time.monotonic()
+    row = portfolio.race(quad_fixed, [0, 1])
+    assert time.monotonic() - t0 < 30  # not the slow member's 60 s
+    assert row["portfolio_winner"] == 1 and row["portfolio_statuses"] == "0:stopped,1:optimal"
+    assert not psutil.Process(os.getpid()).children(recursive=True)  # the slow member is gone
+
+
+def test_a_race_without_a_proof_is_never_optimal(quad_fixed, monkeypatch):
+    monkeypatch.setattr(api, "solve", _planted({
+        0: (0.0, {"status": Status.TIME_LIMIT, "objective": 5.0}),
+        1: (0.1, {"status": Status.TIME_LIMIT, "objective": 3.0}),
+        2: (0.0, {"status": Status.ERROR, "objective": None, "message": "planted"})}))
+    row = portfolio.race(quad_fixed, [0, 1, 2])
+    assert row["status"] == "time_limit" and row["objective"] == 3.0 and row["portfolio_winner"] == 1
+    assert row["portfolio_statuses"] == "0:time_limit,1:time_limit,2:error"
+
+
+def test_a_member_that_dies_is_an_infrastructure_error_not_an_answer(quad_fixed, monkeypatch):
+    def solve(scenario, seed=None, **kwargs):
+        if seed == 0:
+            os._exit(3)
+        return {"solver_seed": seed, "status": Status.INFEASIBLE, "objective": None}
+    monkeypatch.setattr(api, "solve", solve)
+    row = portfolio.race(quad_fixed, [0, 1])
+    assert row["status"] == "infeasible" and row["portfolio_winner"] == 1
+    assert row["portfolio_statuses"].split(",")[0] in ("0:infra_error", "0:stopped")
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("k", [0, 65, True, 1.5, "2"])
+def test_a_bad_number_of_members_is_refused(k):
+    with pytest.raises(InputError, match="portfolio"):
+        portfolio.check_members(k)
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("seeds", [[0, 0], [-1, 2], [0, 1.5]])
+def test_seeds_that_are_not_distinct_naturals_are_refused(quad_fixed, seeds):
+    with pytest.raises(InputError, match="distinct seeds"):
+        portfolio.race(quad_fixed, seeds)
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("value, why", [("0", "must be from 1 to 64"), ("x", "expected an integer")])
+def test_a_bad_portfolio_flag_is_one_line_and_exit_2(value, why, capsys):
+    assert main(["solve", str(DATA / "quad-fixed.toml"), "--portfolio", value]) == 2
+    err = capsys.readouterr().err
+    assert why in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_suite_case_races_and_resume_finds_it_done(tmp_path):
+    p = tmp_path / "race.toml"
+    p.write_text(f'''
+name = "race"
+encodings = ["direct"]
+seeds = 2
+time_limit = 60.0
+
+[[cases]]
+name = "one"
+scenario = "{DATA / 'quad-fixed.toml'}"
+horizon = 5
+
+[[cases]]
+name = "two"
+scenario = "{DATA / 'quad-fixed.toml'}"
+horizon = 5
+portfolio = 2
+''')
+    suite = harness.load_suite(str(p))
+    out = tmp_path / "race.csv"
+    rows = harness.run_runs(suite.runs, out, quiet=True)
+    by = {(r["case"], r["solver_seed"]): r for r in rows}
+    assert set(by) == {("one", 0), ("one", 1), ("two", 0), ("two", 1)}
+    assert by[("two", 1)]["portfolio_seeds"] == "2,3" and by[("two", 0)]["portfolio_seeds"] == "0,1"
+    assert all(r["status"] == "optimal" and r["trace_ok"] for r in rows)
+    assert not harness.group_agreement(rows)
+    assert done_keys(out) == {r.key() for r in harness.load_suite(str(p)).runs}  # none runs again
+    df = read(out)
+    assert df["portfolio"].isna().sum() == 2 and (df["portfolio"].dropna() == 2).all()
+    with pytest.raises(InputError, match="on local processes"):
+        harness.run_runs(suite.runs, tmp_path / "x.csv", cluster="tcp://127.0.0.1:1", quiet=True)
