@@ -124,6 +124,9 @@ def done_keys(path: str | Path) -> set[tuple]:
 
 #: the key column a table written before it existed can derive from its rows, and from what
 DERIVED_KEY = {"instance_digest": ("scenario_data", "semantics"), "clock": ("settings",)}
+#: the key columns a table written before they existed lacks with their value then: every
+#: run of such a table was one solver seed alone (no portfolio)
+DEFAULTED_KEY = {"portfolio": ""}
 
 
 def row_clock(row: dict) -> str:
@@ -200,6 +203,8 @@ def key_rows(path: str | Path) -> dict[tuple, int]:
         return {}
     out = {}
     for i, rec in enumerate(df.to_dict("records")):
+        for c, v in DEFAULTED_KEY.items():
+            rec.setdefault(c, v)
         rec["instance_digest"] = row_digest(rec)
         rec["clock"] = row_clock(rec)
         out[Run.key_of(rec)] = i
@@ -231,7 +236,7 @@ def drop_status(path: str | Path, status: str) -> int:
 
 
 def _missing_keys(header) -> list[str]:
-    return [c for c in KEY_COLUMNS if c not in header
+    return [c for c in KEY_COLUMNS if c not in header and c not in DEFAULTED_KEY
             and not all(d in header for d in DERIVED_KEY.get(c, ("-",)))]
 
 

@@ -122,3 +122,19 @@ portfolio = 2
     assert df["portfolio"].isna().sum() == 2 and (df["portfolio"].dropna() == 2).all()
     with pytest.raises(InputError, match="on local processes"):
         harness.run_runs(suite.runs, tmp_path / "x.csv", cluster="tcp://127.0.0.1:1", quiet=True)
+
+
+def test_a_table_written_before_portfolios_existed_is_still_resumed(tmp_path):
+    """Its runs were single seeds: a missing portfolio column reads as none, so --resume
+    finds them done and may append to the table."""
+    import pandas as pd
+    from footstep_ltl.bench.table import check_appendable
+    p = tmp_path / "old.toml"
+    p.write_text(f'name = "old"\nencodings = ["direct"]\n[[cases]]\nscenario = "{DATA / "quad-fixed.toml"}"\n'
+                 'horizon = 5\n')
+    out = tmp_path / "old.csv"
+    runs = harness.load_suite(str(p)).runs
+    harness.run_runs(runs, out, quiet=True)
+    pd.read_csv(out).drop(columns=["portfolio"]).to_csv(out, index=False)
+    check_appendable(out)
+    assert done_keys(out) == {r.key() for r in runs}
