@@ -71,7 +71,8 @@ def bootstrap_interval(x, shift: float, n: int = BOOTSTRAP, seed: int = BOOTSTRA
 
 def with_configs(df: pd.DataFrame) -> pd.DataFrame:
     """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
-    formulation, the warm start, the solver and the clock where the table has several of them."""
+    formulation, the warm start, the solver, the clock and the portfolio where the table has
+    several of them."""
     df = df[df["status"].map(lambda s: Status(s).answered)].copy()
     if len(df):
         from .table import row_clock
@@ -81,6 +82,8 @@ def with_configs(df: pd.DataFrame) -> pd.DataFrame:
         if col in df.columns and df[col].nunique() > 1:
             parts.append(("warm start " if col == "warm_start" else "")
                          + df[col].astype(str) + (" clock" if col == "clock" else ""))
+    if "portfolio" in df.columns and df["portfolio"].nunique(dropna=False) > 1:  # k cores, not one
+        parts.append(df["portfolio"].map(lambda v: f"portfolio {int(v)}" if pd.notna(v) else "one seed"))
     label = parts[0]
     for q in parts[1:]:
         label = label + " " + q

@@ -120,6 +120,8 @@ portfolio = 2
     assert done_keys(out) == {r.key() for r in harness.load_suite(str(p)).runs}  # none runs again
     df = read(out)
     assert df["portfolio"].isna().sum() == 2 and (df["portfolio"].dropna() == 2).all()
+    from footstep_ltl.bench.stats import CONFIG, with_configs
+    assert set(with_configs(df)[CONFIG]) == {"direct one seed", "direct portfolio 2"}  # never one configuration
     with pytest.raises(InputError, match="on local processes"):
         harness.run_runs(suite.runs, tmp_path / "x.csv", cluster="tcp://127.0.0.1:1", quiet=True)
 
