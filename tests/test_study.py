@@ -99,7 +99,10 @@ def test_auto_builds_the_encoding_it_chose_and_says_why(monkeypatch):
     assert r["auto_choice"] in ("product-relaxed", "direct-tight") and "automaton states" in r["auto_reason"]
     chosen = rows[r["auto_choice"]]
     assert (r["status"], r["binaries"], r["constraints"]) == (chosen["status"], chosen["binaries"], chosen["constraints"])
-    assert r["objective"] == pytest.approx(chosen["objective"], rel=1e-6)
+    if chosen["objective"] is None:  # N = 6 is too short to reach R3: both prove infeasibility
+        assert r["status"] == "infeasible" and r["objective"] is None
+    else:
+        assert r["objective"] == pytest.approx(chosen["objective"], rel=1e-6)
     assert r["automaton_states"] == 2
 
 
