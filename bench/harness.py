@@ -281,7 +281,7 @@ def _meta(run: Run, start: str, where: dict, applied: bool | None) -> dict:
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat, "instance_digest": run.instance_digest,
             **where}
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
-                solver_seed=run.solver_seed, portfolio=run.portfolio,
+                solver_seed=run.solver_seed, portfolio=run.portfolio, clock=run.clock,
                 solver_name=run.solver, settings=str(run.settings or {}), settings_applied=applied,
                 scenario_data=run.scenario_data, command=run.command)
     return meta
@@ -449,8 +449,9 @@ def ctrl_c_flag():
     Python raises KeyboardInterrupt wherever the main thread is when it handles the signal;
     raised inside a finalizer (``__del__``, a weakref callback) it is printed as "Exception
     ignored" and lost (Python's reference, ``object.__del__``). The flag is not lost, and the
-    loops that wait for runs look at it between polls. Where SIGINT is ignored or handled by
-    someone else's handler, that stays so (the handler is chained)."""
+    loops that wait for runs look at it between polls. Where SIGINT is ignored, it stays
+    ignored; a handler installed by someone else runs first (it is chained), and the loops stop
+    on the flag all the same."""
     stop = threading.Event()
     old = signal.getsignal(signal.SIGINT)
     if threading.current_thread() is not threading.main_thread() or not callable(old):
@@ -473,12 +474,18 @@ def _raise_if(stop: threading.Event) -> None:
         raise KeyboardInterrupt
 
 
-def local_portfolios(runs: list[Run], cluster: str | None) -> None:
-    """InputError when runs with a portfolio would go to a cluster: a race forks its members,
-    which a Dask worker (a daemonic process) may not."""
-    if cluster is not None and any(r.portfolio for r in runs):
+def local_portfolios(runs: list[Run], cluster: str | None, jobs: int = 1) -> None:
+    """InputError when runs with a portfolio would go to a cluster (a race forks its members,
+    which a Dask worker, a daemonic process, may not) or run beside other runs (a race of k
+    seeds takes k cores; beside other runs its times would measure the contention)."""
+    if not any(r.portfolio for r in runs):
+        return
+    if cluster is not None:
         raise InputError("portfolio: a race starts processes of its own, which a Dask worker may "
                          "not; run a suite with portfolio cases on local processes", "cluster")
+    if jobs > 1:
+        raise InputError("portfolio: a race takes a core per seed; run a suite with portfolio cases "
+                         "one run at a time", "jobs")
 
 
 def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | None = None,
@@ -492,7 +499,7 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
         drop_status(out, Status.INFRA_ERROR)
         have = done_keys(out)
         runs = [r for r in runs if r.key() not in have]
-    local_portfolios(runs, cluster)
+    local_portfolios(runs, cluster, jobs)
     for r in runs:
         r.jobs = jobs if cluster is None else f"dask:{cluster}"
     table = CsvAppender(out)

@@ -19,7 +19,7 @@ from .agreement import label
 from .encodings.footstep import DEFAULT_FORMULATION
 from .scenario import MAX_HORIZON
 from .encodings.levers import LEVERS
-from .errors import InputError, TableRefused
+from .errors import InfrastructureError, InputError, TableRefused
 from .inputs import check_output
 from .solvers import DEFAULT_SOLVER, Status, parse_solver, usages
 
@@ -156,7 +156,11 @@ def cmd_solve(args) -> int:
     if args.portfolio > 1:
         from .portfolio import race
         first = args.solver_seed or 0
-        row = race(sc, range(first, first + args.portfolio), **kwargs)
+        try:
+            row = race(sc, range(first, first + args.portfolio), **kwargs)
+        except (InfrastructureError, RuntimeError) as exc:  # no member answered
+            print(f"footstep-ltl: {exc}", file=sys.stderr)
+            return EXIT_INFRA if isinstance(exc, InfrastructureError) else EXIT_ERROR
     else:
         row = api.solve(sc, seed=args.solver_seed, **kwargs)
     if args.json:
@@ -447,8 +451,8 @@ def cmd_bench(args) -> int:
     if suite.kind == "cross":
         return _bench_cross(suite, args)
     out = _out_path(args, f"results/{suite.name}.csv")
+    harness.local_portfolios(suite.runs, args.cluster, args.jobs)
     if args.cluster is not None:
-        harness.local_portfolios(suite.runs, args.cluster)
         harness.check_cluster(args.cluster)
     prepare(out, args.resume, args.overwrite)
     rows = harness.run_runs(suite.runs, out, jobs=args.jobs, cluster=args.cluster,

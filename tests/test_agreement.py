@@ -31,6 +31,7 @@ def test_the_false_alarm_of_large_multipliers_is_gone():
     for r in rows:
         assert r["polish_ok"] and r["polish_sensitivity"] > 100  # large multipliers
         by_plan.setdefault(r["discrete_plan"], []).append(r["objective_polished"])
+    assert any(len(costs) > 1 for costs in by_plan.values())  # rows of one plan, held to 1e-9
     for costs in by_plan.values():
         assert max(costs) - min(costs) <= 1e-9 * max(costs)
     assert all(abs(r["objective_polished"] - 15.1537) < 1e-4 for r in rows)  # the independent model's value

@@ -367,6 +367,8 @@ horizon = 5
     assert by["product"]["status"] == "optimal"
     assert harness.group_agreement(rows)  # an error row is a disagreement: the exit code says so
     assert len(read(out)) == 2
+    from footstep_ltl.bench.table import done_keys
+    assert done_keys(out) == {r.key() for r in runs}  # the error row too: --resume does not rerun it
 
 
 @pytest.mark.parametrize("jobs", [1, 2])

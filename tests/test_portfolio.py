@@ -10,7 +10,7 @@ from footstep_ltl import api, portfolio
 from footstep_ltl.bench import harness
 from footstep_ltl.bench.table import done_keys, read
 from footstep_ltl.cli import main
-from footstep_ltl.errors import InputError
+from footstep_ltl.errors import InfrastructureError, InputError
 from footstep_ltl.status import Status
 
 DATA = Path(__file__).parent / "data"
@@ -48,24 +48,90 @@ def test_the_first_proof_wins_and_the_others_are_stopped(quad_fixed, monkeypatch
 
 
 def test_a_race_without_a_proof_is_never_optimal(quad_fixed, monkeypatch):
+    """The best verified plan of a limit wins; a lower objective whose plan failed verification
+    (status error) does not."""
     monkeypatch.setattr(api, "solve", _planted({
-        0: (0.0, {"status": Status.TIME_LIMIT, "objective": 5.0}),
-        1: (0.1, {"status": Status.TIME_LIMIT, "objective": 3.0}),
-        2: (0.0, {"status": Status.ERROR, "objective": None, "message": "planted"})}))
-    row = portfolio.race(quad_fixed, [0, 1, 2])
+        0: (0.0, {"status": Status.TIME_LIMIT, "objective": 5.0, "plan_ok": True}),
+        1: (0.1, {"status": Status.TIME_LIMIT, "objective": 3.0, "plan_ok": True}),
+        2: (0.0, {"status": Status.ERROR, "objective": 1.0, "plan_ok": False, "message": "planted"}),
+        3: (0.0, {"status": Status.TIME_LIMIT, "objective": None})}))
+    row = portfolio.race(quad_fixed, [0, 1, 2, 3])
     assert row["status"] == "time_limit" and row["objective"] == 3.0 and row["portfolio_winner"] == 1
-    assert row["portfolio_statuses"] == "0:time_limit,1:time_limit,2:error"
+    assert row["portfolio_statuses"] == "0:time_limit,1:time_limit,2:error,3:time_limit"
+    monkeypatch.setattr(api, "solve", _planted({
+        0: (0.0, {"status": Status.ERROR, "objective": 1.0, "plan_ok": False}),
+        1: (0.1, {"status": Status.TIME_LIMIT, "objective": None})}))
+    assert portfolio.race(quad_fixed, [0, 1])["portfolio_winner"] == 1  # no plan, but no error
 
 
-def test_a_member_that_dies_is_an_infrastructure_error_not_an_answer(quad_fixed, monkeypatch):
+def test_a_member_that_dies_is_no_answer(quad_fixed, monkeypatch):
     def solve(scenario, seed=None, **kwargs):
         if seed == 0:
             os._exit(3)
+        time.sleep(0.5)
         return {"solver_seed": seed, "status": Status.INFEASIBLE, "objective": None}
     monkeypatch.setattr(api, "solve", solve)
     row = portfolio.race(quad_fixed, [0, 1])
-    assert row["status"] == "infeasible" and row["portfolio_winner"] == 1
-    assert row["portfolio_statuses"].split(",")[0] in ("0:infra_error", "0:stopped")
+    assert row["status"] == "infeasible" and row["portfolio_statuses"] == "0:died,1:infeasible"
+
+
+def test_a_race_where_no_member_answers_raises(quad_fixed, monkeypatch):
+    def raises(scenario, seed=None, **kwargs):
+        raise ValueError(f"planted {seed}")
+    monkeypatch.setattr(api, "solve", raises)
+    with pytest.raises(RuntimeError, match="every member raised: seed 0: ValueError: planted 0"):
+        portfolio.race(quad_fixed, [0, 1])
+
+    def dies(scenario, seed=None, **kwargs):
+        if seed == 0:
+            os._exit(3)
+        raise ValueError("planted")
+    monkeypatch.setattr(api, "solve", dies)
+    with pytest.raises(InfrastructureError, match="died"):
+        portfolio.race(quad_fixed, [0, 1])
+
+
+def test_a_suite_run_whose_race_raises_is_a_whole_error_row(tmp_path, monkeypatch):
+    """The sweep goes on, and the row has the run's columns (and so its key for --resume)."""
+    def raises(scenario, seed=None, **kwargs):
+        raise ValueError("planted")
+    monkeypatch.setattr(api, "solve", raises)
+    p = tmp_path / "r.toml"
+    p.write_text(f'name = "r"\nencodings = ["direct"]\n[[cases]]\nscenario = "{DATA / "quad-fixed.toml"}"\n'
+                 'horizon = 5\nportfolio = 2\n')
+    runs = harness.load_suite(str(p)).runs
+    (row,) = harness.run_runs(runs, tmp_path / "r.csv", quiet=True)
+    assert row["status"] == "error" and row["encoding"] == "direct" and "every member raised" in row["message"]
+    assert done_keys(tmp_path / "r.csv") == {runs[0].key()}
+
+
+_ORPHANS = """
+import os, sys, time
+from footstep_ltl import api, load, portfolio
+def slow(scenario, seed=None, **kwargs):
+    open(os.path.join(sys.argv[1], str(os.getpid())), "w").close()
+    time.sleep(120)
+api.solve = slow
+portfolio.race(load(sys.argv[2]), [0, 1])
+"""
+
+
+def test_no_member_outlives_a_race_whose_process_is_killed(tmp_path):
+    """SIGTERM (or SIGKILL) to the race's process skips its own stop; the kernel's
+    parent-death signal ends the members."""
+    import signal
+    import subprocess
+    import sys
+    parent = subprocess.Popen([sys.executable, "-c", _ORPHANS, str(tmp_path), str(DATA / "quad-fixed.toml")])
+    t0 = time.monotonic()
+    while len(list(tmp_path.iterdir())) < 2:
+        assert time.monotonic() - t0 < 60 and parent.poll() is None
+        time.sleep(0.05)
+    pids = [int(p.name) for p in tmp_path.iterdir()]
+    parent.send_signal(signal.SIGTERM)
+    parent.wait(timeout=30)
+    gone, alive = psutil.wait_procs([psutil.Process(p) for p in pids if psutil.pid_exists(p)], timeout=10)
+    assert not alive, f"members left running: {alive}"
 
 
 @pytest.mark.fast
@@ -124,6 +190,10 @@ portfolio = 2
     assert set(with_configs(df)[CONFIG]) == {"direct one seed", "direct portfolio 2"}  # never one configuration
     with pytest.raises(InputError, match="on local processes"):
         harness.run_runs(suite.runs, tmp_path / "x.csv", cluster="tcp://127.0.0.1:1", quiet=True)
+    with pytest.raises(InputError, match="one run at a time"):
+        harness.run_runs(suite.runs, tmp_path / "x.csv", jobs=2, quiet=True)
+    assert main(["bench", str(p), "--jobs", "2", "--out", str(tmp_path / "y.csv")]) == 2
+    assert not (tmp_path / "y.csv").exists()
 
 
 def test_a_table_written_before_portfolios_existed_is_still_resumed(tmp_path):
