@@ -28,7 +28,7 @@ from ..errors import InputError
 from ..formula import atoms, to_text
 from ..solvers import DEFAULT_SOLVER, Status
 from ..inputs import read_text_input
-from .harness import _progress, execute
+from .harness import POLL_SECONDS, _progress, _raise_if, ctrl_c_flag, execute, stop_pool
 from .runs import Run
 from .table import CsvAppender, done_keys, key_rows, prepare, read
 
@@ -215,8 +215,8 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
         else:
             _tally(state, formulas[i], done)
     bar = _progress(len(todo), quiet)
-    try:
-        for i, rows, done in _execute_groups(todo, jobs):
+    with ctrl_c_flag() as stop, contextlib.closing(bar):
+        for i, rows, done in _execute_groups(todo, jobs, stop):
             v = api.agree(done + rows)
             for r in rows:
                 r.update(formula=formulas[i], agree=v.agree, verdict=v.verdict, problems=v.lines(),
@@ -226,23 +226,32 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
             _tally(state, formulas[i], done + rows, v)
             bar.set_description_str(f"formula {i + 1}: {formulas[i][:40]}")
             bar.update(1)
-    finally:
-        bar.close()
     return {**state, "formulas": [formulas[i] for i in index], "diversity": diversity(state["rows"])}
 
 
-def _execute_groups(todo, jobs: int):
-    """(index, new rows, rows already in the table) of each formula as it finishes."""
+def _execute_groups(todo, jobs: int, stop):
+    """(index, new rows, rows already in the table) of each formula as it finishes; Ctrl-C's
+    flag ``stop`` (:func:`harness.ctrl_c_flag`) is looked at between polls."""
     if jobs <= 1:
         for i, missing, done in todo:
+            _raise_if(stop)
             yield i, run_group(missing), done
         return
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    with ProcessPoolExecutor(jobs) as pool:
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    pool = ProcessPoolExecutor(jobs)
+    try:
         futs = {pool.submit(run_group, missing): (i, done) for i, missing, done in todo}
-        for fut in as_completed(futs):
-            i, done = futs[fut]
-            yield i, fut.result(), done
+        pending = set(futs)
+        while pending:
+            finished, pending = wait(pending, POLL_SECONDS, FIRST_COMPLETED)
+            for fut in finished:
+                i, done = futs[fut]
+                yield i, fut.result(), done
+            _raise_if(stop)
+    except BaseException:  # Ctrl-C, or the caller stopped: no queued formula starts
+        stop_pool(pool)
+        raise
+    pool.shutdown()
 
 
 def _old_rows(out) -> dict:

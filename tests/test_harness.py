@@ -447,6 +447,62 @@ def test_a_ctrl_c_lost_in_a_finalizer_still_stops_the_wait(monkeypatch):
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
 
 
+def test_a_ctrl_c_during_scips_presolve_is_not_forgotten(quad_fixed, monkeypatch):
+    """SCIP stops its presolve on Ctrl-C (status userinterrupt), and a following optimize()
+    solves on as if nothing had happened: the interrupt must reach the caller (seen: a serial
+    cross-check that went on after Ctrl-C)."""
+    import pyscipopt
+    from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
+
+    class CtrlC(Eventhdlr):  # what SCIP's SIGINT handler does, once: interrupt the solve
+        pressed = False
+
+        def eventinit(self):
+            self.model.catchEvent(SCIP_EVENTTYPE.PRESOLVEROUND, self)
+
+        def eventexec(self, event):
+            if not CtrlC.pressed:
+                CtrlC.pressed = True
+                self.model.interruptSolve()
+
+    class Interrupted(pyscipopt.Model):
+        def presolve(self):
+            self.includeEventhdlr(CtrlC(), "ctrl-c", "a planted Ctrl-C in the presolve")
+            return super().presolve()
+    monkeypatch.setattr(pyscipopt, "Model", Interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        scip.solve(api.build(quad_fixed.with_(horizon=5), "direct").model)
+    assert CtrlC.pressed
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_ctrl_c_stops_a_cross_check(tmp_path, jobs):
+    """The cross-check's own loop (formulas in a process pool) stops on Ctrl-C too, and starts
+    no queued formula."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "x.csv"
+    argv = [sys.executable, "-m", "footstep_ltl.cli", "cross", str(DATA / "quad.toml"), "--random", "40",
+            "--formula-seed", "2", "--horizon", "7", "--jobs", str(jobs), "--out", str(out), "--quiet"]
+    cross = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
+    t0 = time.monotonic()
+    while not out.exists() or len(out.read_text().splitlines()) < 2:
+        assert cross.poll() is None, cross.communicate()
+        assert time.monotonic() - t0 < 120
+        time.sleep(0.05)
+    os.killpg(cross.pid, signal.SIGINT)
+    try:
+        code = cross.wait(timeout=30)
+    finally:
+        if cross.poll() is None:
+            os.killpg(cross.pid, signal.SIGKILL)
+    assert code == 130, cross.communicate()
+    assert len(set(read(out)["formula"])) < 40
+
+
 def test_a_run_whose_translation_hit_the_limit_is_done_for_resume(tmp_path):
     """A product run whose Spot translation exceeds the limit ends before the solver: its row
     still carries the run's key (the solver seed among it), so --resume does not run it again
