@@ -371,16 +371,36 @@ horizon = 5
     assert done_keys(out) == {r.key() for r in runs}  # the error row too: --resume does not rerun it
 
 
+def _ctrl_c_after_a_row(argv, out, settle=0.0) -> int:
+    """Start the command in its own process group, press Ctrl-C there (SIGINT to the group, as a
+    terminal does) once the table has a first row, and return its exit code (within 30 s)."""
+    import signal
+    import subprocess
+    import time
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    t0 = time.monotonic()
+    while not out.exists() or len(out.read_text().splitlines()) < 2:  # header and a first row
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() - t0 < 120
+        time.sleep(0.05)
+    time.sleep(settle)
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        code = proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert code == 130, proc.communicate()
+    return code
+
+
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_ctrl_c_stops_bench_and_writes_no_row_for_the_runs_it_cut(tmp_path, jobs):
     """A real SIGINT to the whole process group, as a terminal's Ctrl-C sends it, while SCIP
     solves: SCIP's own handler catches it, and its "userinterrupt" must neither become a row
     (an error that --resume would then count as done) nor keep bench going."""
-    import os
-    import signal
-    import subprocess
     import sys
-    import time
     suite = tmp_path / "slowish.toml"
     suite.write_text(f'''
 name = "slowish"
@@ -394,21 +414,7 @@ horizons = [6, 7, 8, 9, 10]
     out = tmp_path / "t.csv"
     argv = [sys.executable, "-m", "footstep_ltl.cli", "bench", str(suite), "--out", str(out), "--quiet",
             "--jobs", str(jobs)]
-    bench = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             start_new_session=True)
-    t0 = time.monotonic()
-    while not out.exists() or len(out.read_text().splitlines()) < 2:  # header and a first row
-        assert bench.poll() is None, bench.communicate()
-        assert time.monotonic() - t0 < 120
-        time.sleep(0.05)
-    time.sleep(0.3)  # into the next solves
-    os.killpg(bench.pid, signal.SIGINT)
-    try:
-        code = bench.wait(timeout=30)
-    finally:
-        if bench.poll() is None:
-            os.killpg(bench.pid, signal.SIGKILL)
-    assert code == 130, bench.communicate()
+    _ctrl_c_after_a_row(argv, out, settle=0.3)  # 0.3 s: into the next solves
     df = read(out)
     total = len(harness.load_suite(str(suite)).runs)
     assert 1 <= len(df) < total
@@ -479,27 +485,11 @@ def test_a_ctrl_c_during_scips_presolve_is_not_forgotten(quad_fixed, monkeypatch
 def test_ctrl_c_stops_a_cross_check(tmp_path, jobs):
     """The cross-check's own loop (formulas in a process pool) stops on Ctrl-C too, and starts
     no queued formula."""
-    import signal
-    import subprocess
     import sys
-    import time
     out = tmp_path / "x.csv"
     argv = [sys.executable, "-m", "footstep_ltl.cli", "cross", str(DATA / "quad.toml"), "--random", "40",
             "--formula-seed", "2", "--horizon", "7", "--jobs", str(jobs), "--out", str(out), "--quiet"]
-    cross = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             start_new_session=True)
-    t0 = time.monotonic()
-    while not out.exists() or len(out.read_text().splitlines()) < 2:
-        assert cross.poll() is None, cross.communicate()
-        assert time.monotonic() - t0 < 120
-        time.sleep(0.05)
-    os.killpg(cross.pid, signal.SIGINT)
-    try:
-        code = cross.wait(timeout=30)
-    finally:
-        if cross.poll() is None:
-            os.killpg(cross.pid, signal.SIGKILL)
-    assert code == 130, cross.communicate()
+    _ctrl_c_after_a_row(argv, out)
     assert len(set(read(out)["formula"])) < 40
 
 
