@@ -16,6 +16,8 @@ from footstep_ltl.registry import Registry
 from footstep_ltl.solvers import Status
 
 QUAD = Path(__file__).parent / "data" / "quad.toml"
+#: the harness's commands run on the fixed-heading map; the new lever (on the sin rows) on QUAD
+QUAD_FIXED = Path(__file__).parent / "data" / "quad-fixed.toml"
 
 PLUGINS = {
     "encodings/direct_tighter.py": '''
@@ -76,7 +78,7 @@ settings = {{ "limits/gap" = 1e-6 }}
 
 [[cases]]
 name = "quad"
-scenario = "{QUAD}"
+scenario = "{QUAD_FIXED}"
 formula = "F R4"
 horizon = 5
 
@@ -107,12 +109,12 @@ def run(*argv):
 sc = load("{QUAD}").with_(horizon=5)
 res = {{
     "package": footstep_ltl.__file__,
-    "compare": run("compare", "{QUAD}", "--horizon", "5", "--formula", "F R4", "--json"),
+    "compare": run("compare", "{QUAD_FIXED}", "--horizon", "5", "--formula", "F R4", "--json"),
     "solve": run("solve", "{QUAD}", "--horizon", "5", "--encoding", "direct-tighter",
                  "--formulation", "tight+again", "--solver", "scip-echo", "--json"),
     "help": run("solve", "--help"),
     "bench": run("bench", "plug.toml", "--out", "plug.csv", "--quiet"),
-    "cross": run("cross", "{QUAD}", "--random", "1", "--formula-seed", "3", "--horizon", "5", "--size", "3:5",
+    "cross": run("cross", "{QUAD_FIXED}", "--random", "1", "--formula-seed", "3", "--horizon", "5", "--size", "3:5",
                  "--out", "cross.csv", "--quiet"),
     "figures": run("figures", "plug.csv", "--out", "fig"),
     "rows": [build(sc, f).model.constraints for f in ("tight", "tight+again")],
