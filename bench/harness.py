@@ -23,7 +23,7 @@ import traceback
 from .. import api
 from .. import solvers
 from ..encodings.footstep import DEFAULT_FORMULATION
-from ..errors import InfrastructureError, InputError
+from ..errors import InfrastructureError, InputError, infrastructural
 from ..inputs import read_text_input
 from ..scenario import from_dict, load
 from ..status import Status
@@ -249,12 +249,6 @@ def _with_mission(sc, case: dict, where: str):
         raise InputError(f"{where}: {exc}") from None
 
 
-def infrastructural(exc: BaseException) -> bool:
-    """The exception says nothing about the instance: the machine failed (no child process,
-    a killed process, a module that would not import)."""
-    return isinstance(exc, (InfrastructureError, ImportError))
-
-
 def _crashed(sc, run: Run, exc: Exception) -> dict:
     """The row of a run whose solve raised: status error (or infra_error, for a failure of the
     machine), the exception and where it was raised in the message, nothing else claimed. The
@@ -474,6 +468,17 @@ def _raise_if(stop: threading.Event) -> None:
         raise KeyboardInterrupt
 
 
+def finished_futures(futures, stop: threading.Event):
+    """Each of the ``futures`` (concurrent.futures) as it finishes; KeyboardInterrupt once
+    Ctrl-C's flag ``stop`` (:func:`ctrl_c_flag`) is set, looked at every POLL_SECONDS."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+    pending = set(futures)
+    while pending:
+        finished, pending = wait(pending, POLL_SECONDS, FIRST_COMPLETED)
+        yield from finished
+        _raise_if(stop)
+
+
 def local_portfolios(runs: list[Run], cluster: str | None, jobs: int = 1) -> None:
     """InputError when runs with a portfolio would go to a cluster (a race forks its members,
     which a Dask worker, a daemonic process, may not) or run beside other runs (a race of k
@@ -544,16 +549,12 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
                 raise
             client.close()
         elif jobs > 1:
-            from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+            from concurrent.futures import ProcessPoolExecutor
             pool = ProcessPoolExecutor(jobs)
             try:
                 futs = {pool.submit(execute, r): r for r in runs}
-                pending = set(futs)
-                while pending:
-                    finished, pending = wait(pending, POLL_SECONDS, FIRST_COMPLETED)
-                    for fut in finished:
-                        finish_future(futs[fut], fut)
-                    _raise_if(stop)
+                for fut in finished_futures(futs, stop):
+                    finish_future(futs[fut], fut)
             except BaseException:  # Ctrl-C (here or in a worker): no queued run starts, none in
                 stop_pool(pool)   # flight is written, the finished rows are on disk
                 raise

@@ -34,3 +34,9 @@ class TranslationTimeout(Exception):
 class InfrastructureError(Exception):
     """A run failed for a reason outside the instance and the encodings: no child process
     could be started, a process or a worker was killed or lost, a module would not import."""
+
+
+def infrastructural(exc: BaseException) -> bool:
+    """The exception says nothing about the instance: the machine failed (no child process,
+    a killed process, a module that would not import)."""
+    return isinstance(exc, (InfrastructureError, ImportError))

@@ -24,7 +24,7 @@ import os
 import signal
 import time
 
-from .errors import InfrastructureError, InputError
+from .errors import InfrastructureError, InputError, infrastructural
 from .scenario import Scenario
 from .status import Status
 
@@ -62,7 +62,7 @@ def _member(conn, scenario: Scenario, seed: int, kwargs: dict) -> None:
     try:
         answer = api.solve(scenario, seed=seed, **kwargs)
     except Exception as exc:  # noqa: BLE001 - reported to the race
-        answer = ("raised", isinstance(exc, (InfrastructureError, ImportError)),
+        answer = ("raised", infrastructural(exc),
                   f"seed {seed}: {type(exc).__name__}: {exc}"[:300])
     conn.send(answer)
     conn.close()

@@ -186,12 +186,11 @@ def solve(model, time_limit: float | None = None, settings: dict | None = None,
     s.includeEventhdlr(trace, "incumbents", "improving solutions and dual bounds over time")
     with _filtered_stderr():
         s.presolve()  # the same path as optimize() alone; the presolved sizes are read here
-        interrupted = s.getStatus() == "userinterrupt"  # optimize() would forget a Ctrl-C here
-        if not interrupted:
+        if s.getStatus() != "userinterrupt":  # optimize() would forget a Ctrl-C in the presolve
             sizes.update(presolved_vars=s.getNVars(), presolved_binaries=s.getNBinVars(),
                          presolved_integers=s.getNIntVars(), presolved_constraints=s.getNConss())
             s.optimize()
-    raw = "userinterrupt" if interrupted else s.getStatus()
+    raw = s.getStatus()
     if raw == "userinterrupt":
         # SCIP caught the user's Ctrl-C (SIGINT) and stopped: no answer, and not a row; the
         # interrupt goes on to the caller, as it would have without SCIP's handler
