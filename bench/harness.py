@@ -276,6 +276,7 @@ def _meta(run: Run, start: str, where: dict, applied: bool | None) -> dict:
             **where}
     meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
                 solver_seed=run.solver_seed, portfolio=run.portfolio, clock=run.clock,
+                solver_defaults=run.solver_defaults,
                 solver_name=run.solver, settings=str(run.settings or {}), settings_applied=applied,
                 scenario_data=run.scenario_data, command=run.command)
     return meta

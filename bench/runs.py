@@ -47,7 +47,8 @@ class Run:
     #: runs different, as the table writes it
     KEY: ClassVar[tuple[str, ...]] = ("suite", "case", "encoding", "formulation", "warm_start", "repeat",
                                       "solver", "semantics", "settings", "time_limit", "seed",
-                                      "solver_seed", "formula", "instance_digest", "portfolio", "clock")
+                                      "solver_seed", "formula", "instance_digest", "portfolio", "solver_defaults",
+                                      "clock")
 
     @property
     def formula(self) -> str:
@@ -69,6 +70,13 @@ class Run:
         different clocks are different runs, and their times are not compared as one."""
         from ..solvers import clock_of
         return clock_of(self.solver, self.settings)
+
+    @property
+    def solver_defaults(self) -> str:
+        """The revision of the backend's own defaults (:func:`footstep_ltl.solvers.defaults_of`):
+        the same settings column under another revision is another configuration."""
+        from ..solvers import defaults_of
+        return defaults_of(self.solver)
 
     def key(self) -> tuple[str, ...]:
         values = {k: getattr(self, k) for k in self.KEY}

@@ -30,6 +30,7 @@
 """
 from __future__ import annotations
 
+import ast
 import itertools
 import math
 
@@ -71,7 +72,7 @@ def bootstrap_interval(x, shift: float, n: int = BOOTSTRAP, seed: int = BOOTSTRA
 
 def with_configs(df: pd.DataFrame) -> pd.DataFrame:
     """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
-    formulation, the warm start, the solver, the clock and the portfolio where the table has
+    formulation, the warm start, the solver, the clock, the backend's defaults and the portfolio where the table has
     several of them."""
     df = df[df["status"].map(lambda s: Status(s).answered)].copy()
     if len(df):
@@ -82,6 +83,13 @@ def with_configs(df: pd.DataFrame) -> pd.DataFrame:
         if col in df.columns and df[col].nunique() > 1:
             parts.append(("warm start " if col == "warm_start" else "")
                          + df[col].astype(str) + (" clock" if col == "clock" else ""))
+    if "settings" in df.columns and df["settings"].nunique(dropna=False) > 1:
+        labels = setting_labels(df["settings"])
+        if (labels != "").any():
+            parts.append(labels)
+    if "solver_defaults" in df.columns and df["solver_defaults"].nunique(dropna=False) > 1:
+        # the backend's own defaults ("" or NaN: the first revision, before the column existed)
+        parts.append(df["solver_defaults"].map(lambda v: f"defaults {v if isinstance(v, str) and v else 'r1'}"))
     if "portfolio" in df.columns and df["portfolio"].nunique(dropna=False) > 1:  # k cores, not one
         parts.append(df["portfolio"].map(lambda v: f"portfolio {int(v)}" if pd.notna(v) else "one seed"))
     label = parts[0]
@@ -89,6 +97,25 @@ def with_configs(df: pd.DataFrame) -> pd.DataFrame:
         label = label + " " + q
     df[CONFIG] = label
     return df
+
+
+def setting_labels(settings: pd.Series) -> pd.Series:
+    """Per row, the solver settings that differ between the rows, as ``name=value`` (the last
+    two parts of the parameter's name; "default" where a row leaves one unset); "" where none
+    differ."""
+    def parsed(s):
+        if isinstance(s, dict):
+            return s
+        try:
+            d = ast.literal_eval(s) if isinstance(s, str) and s else {}
+        except (ValueError, SyntaxError):
+            d = {}
+        return d if isinstance(d, dict) else {}
+    ds = [parsed(s) for s in settings]
+    names = sorted({k for d in ds for k in d})
+    varying = [k for k in names if len({repr(d.get(k)) for d in ds}) > 1]
+    return pd.Series([" ".join(f"{'/'.join(k.split('/')[-2:])}={d[k] if k in d else 'default'}" for k in varying)
+                      for d in ds], index=settings.index)
 
 
 def _par_time(r) -> float:

@@ -125,8 +125,9 @@ def done_keys(path: str | Path) -> set[tuple]:
 #: the key column a table written before it existed can derive from its rows, and from what
 DERIVED_KEY = {"instance_digest": ("scenario_data", "semantics"), "clock": ("settings",)}
 #: the key columns a table written before they existed lacks with their value then: every
-#: run of such a table was one solver seed alone (no portfolio)
-DEFAULTED_KEY = {"portfolio": ""}
+#: run of such a table was one solver seed alone (no portfolio), under the first revision of
+#: the backends' own defaults
+DEFAULTED_KEY = {"portfolio": "", "solver_defaults": ""}
 
 
 def row_clock(row: dict) -> str:

@@ -14,7 +14,7 @@ from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, pa
 from .encodings.model import Expr, sum_exprs
 from .errors import InputError, TranslationTimeout
 from .scenario import MAX_HORIZON, Scenario, load
-from .solvers import DEFAULT_SOLVER, Status, clock_of
+from .solvers import DEFAULT_SOLVER, Status, clock_of, defaults_of
 from .polish import polish
 from .solvers.base import relative_gap
 from .timelimit import Budget
@@ -164,7 +164,8 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     row = {"scenario": scenario.name, "formula": scenario.formula, "mission": scenario.mission_label,
            "horizon": scenario.horizon, "heading": scenario.heading,
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
-           "warm_start": warm_start, "clock": clock, "solver_seed": seed}
+           "warm_start": warm_start, "clock": clock, "solver_seed": seed,
+           "solver_defaults": defaults_of(solver)}
     try:
         inst = build(scenario, encoding, formulation, spot_limit(), semantics)
     except TranslationTimeout as exc:

@@ -39,6 +39,11 @@ def clock_of(spec: str, settings: dict | None = None) -> str:
     return backend_class(spec).clock(settings)
 
 
+def defaults_of(spec: str) -> str:
+    """The revision of the backend's own default settings (:attr:`Backend.defaults`)."""
+    return backend_class(spec).defaults
+
+
 def accepts_settings(spec: str, dialect: str) -> bool:
     """Does the backend of ``spec`` take settings in ``dialect`` (e.g. "scip")?"""
     return backend_class(spec).settings_dialect == dialect
@@ -60,4 +65,4 @@ def solve(model, solver: str = DEFAULT_SOLVER, time_limit: float | None = None, 
 
 
 __all__ = ["SOLVERS", "Backend", "SolveResult", "Status", "relative_gap", "parse_solver", "usages",
-           "accepts_settings", "check_settings", "clock_of", "solve", "DEFAULT_SOLVER"]
+           "accepts_settings", "check_settings", "clock_of", "defaults_of", "solve", "DEFAULT_SOLVER"]

@@ -60,6 +60,10 @@ class Backend:
     #: the dialect of solver settings this backend accepts (suites' ``settings`` are in the
     #: "scip" dialect: SCIP parameter names), or None: it gets no settings
     settings_dialect: str | None = None
+    #: the revision of the settings this backend applies on top of the solver's own defaults
+    #: ("" the first); every row records it (``solver_defaults``) and it is part of a run's
+    #: key, so a table never holds runs made under two revisions as one configuration
+    defaults = ""
 
     def __init__(self, arg: str = ""):
         self.arg = arg

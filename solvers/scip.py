@@ -23,10 +23,16 @@ from ..tolerances import MIP_GAP, SOLVER_FEASTOL
 #: clock reads times() through a system call, and on a 2-core virtual machine that cost 1.3x
 #: to 1.6x on the same search (results/clock.csv, footstep-ltl bench clock: until 15.7 s
 #: against 9.6 s, timed 30.2 s against 22.7 s, direct-tight, the same nodes); a suite that
-#: wants CPU time names timing/clocktype 1; one thread (SCIP's default).
+#: wants CPU time names timing/clocktype 1; one thread (SCIP's default). Revision r2 adds
+#: two, measured side by side (footstep-ltl bench perf-rens, results/perf-rens.csv): fewer
+#: strong-branching candidates at a node (branching/relpscost/initcand 10, SCIP's default 100)
+#: and no RENS (at the root it solves a sub-MIP; with the warm start's plan it changed no
+#: search on the larger instances, and on small ones it was most of the time).
 DEFAULT_SETTINGS = {
     "heuristics/mpec/freq": -1,
     "separating/aggregation/freq": -1,
+    "branching/relpscost/initcand": 10,
+    "heuristics/rens/freq": -1,
     "timing/clocktype": 2,
     "limits/gap": MIP_GAP,
     # SCIP's default 1e-6 lets plans lean on the reachability circles (see tolerances)
@@ -229,6 +235,9 @@ class ScipBackend(Backend):
     name = "scip"
     usage = "scip"
     settings_dialect = "scip"
+    #: the revision of :data:`DEFAULT_SETTINGS`: "" (r1) until December 2026; r2 adds
+    #: branching/relpscost/initcand 10 and heuristics/rens/freq -1
+    defaults = "r2"
 
     @classmethod
     def clock(cls, settings: dict | None = None) -> str:

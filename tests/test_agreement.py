@@ -17,11 +17,13 @@ def test_the_false_alarm_of_large_multipliers_is_gone():
     1.25e-6 relative (the plans lean on the circles within SCIP's feasibility tolerance, with
     multipliers of about 2000); polished, the same discrete plan costs the same to 1e-9. The
     spread shows in the formulation without the sector lever (with it, SCIP lands on the same
-    values here). Two encodings, one of each kind, whose values are 1.0e-6 relative apart (all
-    four spread by 1.3e-6, at twice the time)."""
+    values here), and under the first revision of SCIP's settings (with the second, which
+    branches otherwise, they land 4e-8 apart). Two encodings, one of each kind, whose values
+    are 1.0e-6 relative apart (all four spread by 1.3e-6, at twice the time)."""
     sc = load("paper-until").with_(formula="R1 U (R2 & X R2)", horizon=10)
+    r1 = {"branching/relpscost/initcand": 100, "heuristics/rens/freq": 0}  # SCIP's own values
     out = api.compare(sc, ("direct", "product"), formulation="tight+theta+prune+adj+mc", reference=None,
-                      relaxation=False)
+                      relaxation=False, settings=r1)
     assert out["agree"], out["problems"]
     rows = out["rows"]
     assert {r["status"] for r in rows} == {"optimal"}

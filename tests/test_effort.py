@@ -11,7 +11,8 @@ from footstep_ltl.solvers import scip
 
 @pytest.fixture(scope="module")
 def seeded(quad):
-    """Three seeds of an instance on which SCIP branches (157, 17 and 28 nodes when written)."""
+    """Three seeds of an instance on which SCIP branches (11, 6 and 6 nodes, 4664, 4436 and 4230
+    LP iterations under SCIP's settings r2)."""
     sc = quad.with_(formula="F R4 & F R3", horizon=7)
     return sc, [api.solve(sc, "direct", seed=s, relaxation=False) for s in range(3)]
 
@@ -19,7 +20,8 @@ def seeded(quad):
 def test_seeds_change_the_path_and_a_seed_repeats_it(seeded):
     sc, rows = seeded
     assert [r["solver_seed"] for r in rows] == [0, 1, 2]
-    assert len({r["nodes"] for r in rows}) == 3, [r["nodes"] for r in rows]
+    paths = [(r["nodes"], r["lp_iterations"]) for r in rows]
+    assert len(set(paths)) == 3, paths
     # every seed finds the same optimum: the seed moves the path, not the answer
     assert all(r["status"] == "optimal" and r["plan_ok"] for r in rows)
     assert api.agree(rows).agree

@@ -202,6 +202,35 @@ def test_the_clock_is_part_of_a_run_and_of_its_key():
     assert list(with_configs(df.iloc[:1])["config"]) == ["direct"]
 
 
+
+def test_a_table_never_holds_runs_of_two_revisions_of_the_solvers_defaults_as_one(tmp_path, monkeypatch):
+    """A backend's own defaults (SCIP's DEFAULT_SETTINGS) decide the search as much as a
+    suite's settings: every row records their revision, the run key holds it, and a table
+    written under another revision (or before the column existed: the first) is not found
+    done by --resume; its rows and the new ones are two configurations."""
+    from footstep_ltl.bench.runs import Run
+    from footstep_ltl.bench.stats import with_configs
+    from footstep_ltl.solvers import defaults_of
+    from footstep_ltl.solvers.scip import ScipBackend
+    run = Run(suite="s", case="c", encoding="direct", formulation="tight", repeat=0, solver="scip",
+              scenario_data={"horizon": 5})
+    assert run.solver_defaults == defaults_of("scip") == ScipBackend.defaults != ""
+    key = run.key()
+    monkeypatch.setattr(ScipBackend, "defaults", "")
+    assert run.key() != key
+    # a table of the first revision, written before the column existed
+    out = tmp_path / "t.csv"
+    harness.run_runs(harness.load_suite(str(_tiny(tmp_path))).runs, out, quiet=True)
+    df = pd.read_csv(out, dtype=str, keep_default_na=False)
+    assert set(df["solver_defaults"]) == {""}
+    df.drop(columns=["solver_defaults"]).to_csv(out, index=False)
+    assert harness.run_runs(harness.load_suite(str(_tiny(tmp_path))).runs, out, resume=True, quiet=True) == []
+    monkeypatch.undo()  # today's revision: other runs, which --resume runs and labels apart
+    again = harness.run_runs(harness.load_suite(str(_tiny(tmp_path))).runs, out, resume=True, quiet=True)
+    assert [r["solver_defaults"] for r in again] == [ScipBackend.defaults]
+    labels = set(with_configs(read(out))["config"])
+    assert labels == {"direct-tight defaults r1", f"direct-tight defaults {ScipBackend.defaults}"}
+
 def _tiny(tmp_path, settings='settings = {"timing/clocktype" = 1}\n'):
     p = tmp_path / "tiny.toml"
     p.write_text(f'name = "tiny"\nencodings = ["direct-tight"]\ntime_limit = 30.0\n{settings}\n'
