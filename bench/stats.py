@@ -83,13 +83,9 @@ def with_configs(df: pd.DataFrame) -> pd.DataFrame:
         if col in df.columns and df[col].nunique() > 1:
             parts.append(("warm start " if col == "warm_start" else "")
                          + df[col].astype(str) + (" clock" if col == "clock" else ""))
-    if "settings" in df.columns and df["settings"].nunique(dropna=False) > 1:
-        labels = setting_labels(df["settings"])
-        if (labels != "").any():
-            parts.append(labels)
-    if "solver_defaults" in df.columns and df["solver_defaults"].nunique(dropna=False) > 1:
-        # the backend's own defaults ("" or NaN: the first revision, before the column existed)
-        parts.append(df["solver_defaults"].map(lambda v: f"defaults {v if isinstance(v, str) and v else 'r1'}"))
+    settings = settings_label(df)
+    if (settings != "").any():
+        parts.append(settings)
     if "portfolio" in df.columns and df["portfolio"].nunique(dropna=False) > 1:  # k cores, not one
         parts.append(df["portfolio"].map(lambda v: f"portfolio {int(v)}" if pd.notna(v) else "one seed"))
     label = parts[0]
@@ -97,6 +93,22 @@ def with_configs(df: pd.DataFrame) -> pd.DataFrame:
         label = label + " " + q
     df[CONFIG] = label
     return df
+
+
+def settings_label(df: pd.DataFrame) -> pd.Series:
+    """Per row, what sets its solver's settings apart from the table's other rows: the
+    parameters that differ (:func:`setting_labels`), and the revision of the backend's own
+    defaults where rows of one solver differ in it ("" or NaN: its first, ``r1``, or a table
+    written before the column existed); "" where nothing does."""
+    out = pd.Series("", index=df.index)
+    if "settings" in df.columns and df["settings"].nunique(dropna=False) > 1:
+        out = setting_labels(df["settings"])
+    if "solver_defaults" in df.columns:
+        rev = df["solver_defaults"].map(lambda v: v if isinstance(v, str) and v else "r1")
+        solver = df["solver"].astype(str) if "solver" in df.columns else pd.Series("", index=df.index)
+        if (rev.groupby(solver).nunique() > 1).any():
+            out = (out + " defaults " + rev).str.strip()
+    return out
 
 
 def setting_labels(settings: pd.Series) -> pd.Series:

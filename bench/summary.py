@@ -18,7 +18,8 @@ def _fmt(v, spec=".2f"):
 
 
 def configurations(df: pd.DataFrame) -> pd.DataFrame:
-    """One row per (case, encoding, formulation, solver): medians over repeats."""
+    """One row per (case, encoding, formulation, warm start, solver settings, solver): medians
+    over repeats."""
     df = df.copy()
     for col in ("floor_seconds", "relaxation_gap", "root_gap", "translate_seconds"):
         if col not in df.columns:
@@ -26,7 +27,8 @@ def configurations(df: pd.DataFrame) -> pd.DataFrame:
     if "warm_start" not in df.columns:
         df["warm_start"] = "off"  # tables from before the warm start
     df["warm_start"] = df["warm_start"].fillna("off").astype(str)
-    keys = ["case", "encoding", "formulation", "warm_start", "solver"]
+    df["settings_label"] = stats.settings_label(df)  # rows that differ only in solver settings are two
+    keys = ["case", "encoding", "formulation", "warm_start", "settings_label", "solver"]
     g = df.groupby(keys, sort=False)
     out = g.agg(runs=("status", "size"),
                 status=("status", lambda s: "/".join(sorted(set(s)))),
@@ -51,10 +53,12 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
     conf = configurations(df)
     if conf["warm_start"].nunique() > 1:  # the warm start is part of the configuration
         conf["formulation"] = conf["formulation"] + ", warm start " + conf["warm_start"]
-        if reference and "formulation" in reference:
-            reference = {**reference, "formulation": next(
-                (f for f in conf["formulation"] if f.split(", warm start ")[0] == reference["formulation"]),
-                reference["formulation"])}
+    if (conf["settings_label"] != "").any():  # so are the solver settings that differ
+        conf["formulation"] = conf["formulation"] + (", " + conf["settings_label"]).where(conf["settings_label"] != "", "")
+    if reference and "formulation" in reference:
+        reference = {**reference, "formulation": next(
+            (f for f in conf["formulation"] if f.split(", ")[0] == reference["formulation"]),
+            reference["formulation"])}
     lines = ["| case | encoding | formulation | solver | status | objective | gap | solve s (median) | ratio | nodes | floor s | MIP/floor | binaries (+enc) | rows | relax gap | root gap |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for case, d in conf.groupby("case", sort=False):

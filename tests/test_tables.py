@@ -203,6 +203,42 @@ def test_the_clock_is_part_of_a_run_and_of_its_key():
 
 
 
+
+@pytest.mark.fast
+def test_configurations_are_labelled_by_the_settings_and_revisions_that_differ():
+    """Rows of one case that differ only in solver settings are two configurations, named by
+    the parameters that differ; a revision of one backend's defaults labels rows only where
+    rows of that backend differ in it (another backend's own revision is not a difference)."""
+    from footstep_ltl.bench.stats import setting_labels, with_configs
+    row = {"case": "x", "encoding": "direct", "status": "optimal", "solver": "scip"}
+    df = pd.DataFrame([{**row, "settings": "{'timing/clocktype': 1}"},
+                       {**row, "settings": "{'timing/clocktype': 1, 'branching/relpscost/initcand': 10}"}])
+    assert list(with_configs(df)["config"]) == ["direct relpscost/initcand=default",
+                                                "direct relpscost/initcand=10"]
+    assert list(setting_labels(pd.Series(["{}", "", "not a dict", None]))) == ["", "", "", ""]
+    mixed = pd.DataFrame([{**row, "solver_defaults": "r2"}, {**row, "solver": "cvxpy:CPLEX", "solver_defaults": ""}])
+    assert list(with_configs(mixed)["config"]) == ["direct scip", "direct cvxpy:CPLEX"]
+    two = pd.DataFrame([{**row, "solver_defaults": "r2"}, {**row, "solver_defaults": float("nan")}])
+    assert list(with_configs(two)["config"]) == ["direct defaults r2", "direct defaults r1"]
+
+
+@pytest.mark.fast
+def test_the_summary_keeps_apart_configurations_that_differ_only_in_solver_settings():
+    """Two settings of one formulation in one case (as perf-default holds the default under
+    two revisions of SCIP's settings) are two lines of the summary, each with its own median
+    and ratio, never one line of medians over both."""
+    from footstep_ltl.bench.summary import markdown
+    base = {"case": "c", "encoding": "direct", "warm_start": "on", "solver": "scip", "status": "optimal",
+            "objective": 1.0, "gap": 0.0, "nodes": 10, "binaries": 5, "encoding_binaries": 1, "constraints": 9,
+            "message": ""}
+    rows = [{**base, "formulation": "paper", "settings": "{}", "solve_seconds": 8.0}]
+    rows += [{**base, "formulation": "tight", "settings": s, "solve_seconds": v}
+             for s, v in (("{'branching/relpscost/initcand': 100}", 4.0), ("{}", 2.0))]
+    lines = [ln for ln in markdown(pd.DataFrame(rows), {"formulation": "paper"}).splitlines() if ln.startswith("| c ")]
+    assert len(lines) == 3
+    assert "tight, relpscost/initcand=100 |" in lines[1] and "| 4.00 | 2.00x |" in lines[1]
+    assert "tight, relpscost/initcand=default |" in lines[2] and "| 2.00 | 4.00x |" in lines[2]
+
 def test_a_table_never_holds_runs_of_two_revisions_of_the_solvers_defaults_as_one(tmp_path, monkeypatch):
     """A backend's own defaults (SCIP's DEFAULT_SETTINGS) decide the search as much as a
     suite's settings: every row records their revision, the run key holds it, and a table
