@@ -296,7 +296,7 @@ def _warm_start(inst: Instance, solver: str, time_limit, settings, row: dict, se
     """Run the warm start and note it in the row."""
     ws = warmstart.warm_start(inst, solver, time_limit, settings, seed)
     row.update(warmstart_seconds=ws.seconds, warmstart_objective=ws.objective,
-               warmstart_profile=ws.profile)
+               warmstart_profile=ws.profile, warmstart_clock_bound=ws.clock_bound)
     return ws
 
 

@@ -177,7 +177,9 @@ def cmd_solve(args) -> int:
         if row.get("warmstart_seconds") is not None:
             print(f"warm start {_fmt(row.get('warmstart_objective'), '.6f')} "
                   f"(profile {row.get('warmstart_profile') or '-'}) in {row['warmstart_seconds']:.2f} s, "
-                  "included in the solve time")
+                  "included in the solve time"
+                  + ("; cut by its time budget, so it may differ on another machine"
+                     if row.get("warmstart_clock_bound") else ""))
         if row.get("trace"):
             if sc.contact_ordering:
                 print("feet  " + " ".join("L" if f == "left" else "R" for f in row["feet"]))

@@ -68,6 +68,9 @@ class WarmStart:
     tried: list = field(default_factory=list)
     #: the continuous relaxation solved for the ``relaxation`` profile (reusable by the caller)
     relaxation: object = None
+    #: a solve stopped at its share of the budget, or a profile got no time: the plan found
+    #: then depends on the machine's speed, and so does the search that starts from it
+    clock_bound: bool = False
 
 
 def heading_profiles(fm, relaxed_theta=None) -> dict[str, list[float]]:
@@ -113,6 +116,7 @@ def warm_start(inst, solver: str, time_limit: float | None = None, settings=None
     out = WarmStart()
     rel = solvers.solve(m, solver, time_limit=budget, settings=settings, relax=True, seed=seed)
     out.relaxation = rel
+    out.clock_bound = rel.status is Status.TIME_LIMIT
     theta = ([fm.theta[k].value(rel.values) for k in range(fm.N)]
              if rel.status is Status.OPTIMAL and rel.values is not None else None)
     profiles = list(heading_profiles(fm, theta).items())
@@ -124,11 +128,15 @@ def warm_start(inst, solver: str, time_limit: float | None = None, settings=None
         fix = heading_fixings(fm, thetas)
         key = tuple(sorted(fix.items()))
         left = budget - (time.process_time() - t_start)
-        if key in seen or left <= 0.05:
+        if key in seen:
+            continue
+        if left <= 0.05:
+            out.clock_bound = True
             continue
         seen.add(key)
         res = solvers.solve(m.fixed(fix), solver, time_limit=left / (len(profiles) - i), settings=sub or None,
                             seed=seed)
+        out.clock_bound |= res.status is Status.TIME_LIMIT
         out.tried.append((name, str(res.status), res.objective))
         if res.values is not None and (out.objective is None or res.objective < out.objective):
             out.values, out.objective, out.profile = res.values, res.objective, name

@@ -125,6 +125,18 @@ def test_warm_start_plan_is_a_plan_of_the_full_model(until_small):
     assert row["objective"] <= ws.objective + 1e-9
     assert row["warmstart_objective"] is not None and row["warmstart_seconds"] > 0
     assert row["solve_seconds"] >= row["warmstart_seconds"]
+    # every restricted solve finished within its share: the plan does not depend on the clock
+    assert not ws.clock_bound and row["warmstart_clock_bound"] is False
+    assert all(status != "time_limit" for _, status, _ in ws.tried)
+
+
+def test_a_warm_start_cut_by_its_budget_says_that_its_plan_depends_on_the_clock(until_small):
+    """The restricted solves share a time budget: where one stops at its share, or a profile
+    gets no time, another machine (or the same one busier) may end with another plan, and the
+    search that starts from it differs. The row says so."""
+    inst = api.build(until_small.with_(horizon=9), "direct-tight", SECTOR)
+    ws = warmstart.warm_start(inst, "scip", time_limit=0.05)  # a budget of 0.01 s
+    assert ws.clock_bound
 
 
 def test_time_limit_covers_the_warm_start(until_small):
@@ -132,6 +144,7 @@ def test_time_limit_covers_the_warm_start(until_small):
     row = api.solve(sc, "direct-tight", SECTOR, time_limit=2.0, relaxation=False, warm_start="on")
     assert row["status"] in ("time_limit", "optimal")
     assert row["solve_seconds"] <= 2.0 + 1.0
+    assert row["warmstart_clock_bound"]  # 0.4 s of budget for four restricted MIPs at N = 13
     if row["status"] == "time_limit" and row["objective"] is not None:
         assert row["plan_ok"]
 
