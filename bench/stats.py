@@ -101,7 +101,7 @@ def settings_label(df: pd.DataFrame) -> pd.Series:
     defaults where rows of one solver differ in it ("" or NaN: its first, ``r1``, or a table
     written before the column existed); "" where nothing does."""
     out = pd.Series("", index=df.index)
-    if "settings" in df.columns and df["settings"].nunique(dropna=False) > 1:
+    if "settings" in df.columns and df["settings"].map(str).nunique() > 1:  # dicts or their text
         out = setting_labels(df["settings"])
     if "solver_defaults" in df.columns:
         rev = df["solver_defaults"].map(lambda v: v if isinstance(v, str) and v else "r1")

@@ -51,27 +51,27 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
     """A markdown table; ``reference`` (e.g. {"formulation": "paper"}) names the configuration
     every ratio is taken against, within the same case."""
     conf = configurations(df)
+    # the reference is looked up in each case by the columns as they are, before the labels
+    # below decorate the formulation
+    matches = pd.Series(bool(reference), index=conf.index)
+    for k, v in (reference or {}).items():
+        matches &= conf[k] == v
+    if reference and "solver" not in reference:
+        matches &= conf["solver"] == DEFAULT_SOLVER
     if conf["warm_start"].nunique() > 1:  # the warm start is part of the configuration
         conf["formulation"] = conf["formulation"] + ", warm start " + conf["warm_start"]
     if (conf["settings_label"] != "").any():  # so are the solver settings that differ
         conf["formulation"] = conf["formulation"] + (", " + conf["settings_label"]).where(conf["settings_label"] != "", "")
-    if reference and "formulation" in reference:
-        reference = {**reference, "formulation": next(
-            (f for f in conf["formulation"] if f.split(", ")[0] == reference["formulation"]),
-            reference["formulation"])}
     lines = ["| case | encoding | formulation | solver | status | objective | gap | solve s (median) | ratio | nodes | floor s | MIP/floor | binaries (+enc) | rows | relax gap | root gap |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for case, d in conf.groupby("case", sort=False):
-        ref, ref_limited = None, False
-        if reference:
-            m = d
-            for k, v in reference.items():
-                m = m[m[k] == v]
-            m = m[m["solver"] == DEFAULT_SOLVER] if "solver" not in reference else m
-            if len(m):
-                ref = m.iloc[0]["solve_seconds"]
-                ref_limited = Status.TIME_LIMIT in m.iloc[0]["status"].split("/")
+        refs = d[matches.loc[d.index]]
         for _, r in d.iterrows():
+            ref, ref_limited = None, False
+            if len(refs):  # of several references (two revisions, two settings), the row's own
+                same = refs[refs["settings_label"] == r["settings_label"]]
+                m = (same if len(same) else refs).iloc[0]
+                ref, ref_limited = m["solve_seconds"], Status.TIME_LIMIT in m["status"].split("/")
             if r["status"] == Status.LICENCE_LIMIT:
                 lines.append(f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | over licence limit | - | - | - | - | - | - | - | - | - | - | - |")
                 continue
@@ -94,7 +94,8 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
         lines.append("")
         lines.append("ratio = median solve time of the reference configuration ("
                      + ", ".join(f"{k} {v}" for k, v in reference.items())
-                     + ", SCIP) over this configuration's, same case, same run: above 1 is faster; "
+                     + ", SCIP; of several such rows in a case, the one with this row's settings) over "
+                     + "this configuration's, same case, same run: above 1 is faster; "
                      + "'>=' where the reference stopped at its time limit (its real time is longer), "
                      + "'-' where both did.")
     return "\n".join(lines) + "\n"

@@ -238,6 +238,17 @@ def test_the_summary_keeps_apart_configurations_that_differ_only_in_solver_setti
     assert len(lines) == 3
     assert "tight, relpscost/initcand=100 |" in lines[1] and "| 4.00 | 2.00x |" in lines[1]
     assert "tight, relpscost/initcand=default |" in lines[2] and "| 2.00 | 4.00x |" in lines[2]
+    # a table of r1 rows resumed under r2: each row's ratio is against the reference of its own
+    # revision, in its own case
+    old_rows = [{**r, "solver_defaults": ""} for r in rows[:1] + rows[2:]]
+    new_rows = [{**r, "solver_defaults": "r2", "solve_seconds": r["solve_seconds"] / 2} for r in rows[:1] + rows[2:]]
+    other = [{**r, "case": "d"} for r in new_rows]
+    text = markdown(pd.DataFrame(old_rows + new_rows + other), {"formulation": "paper"})
+    ratios = {(ln.split(" | ")[0], ln.split(" | ")[2]): ln.split(" | ")[8] for ln in text.splitlines()
+              if ln.startswith("| c ") or ln.startswith("| d ")}
+    assert ratios == {("| c", "paper, defaults r1"): "1.00x", ("| c", "tight, defaults r1"): "4.00x",
+                      ("| c", "paper, defaults r2"): "1.00x", ("| c", "tight, defaults r2"): "4.00x",
+                      ("| d", "paper, defaults r2"): "1.00x", ("| d", "tight, defaults r2"): "4.00x"}, ratios
 
 def test_a_table_never_holds_runs_of_two_revisions_of_the_solvers_defaults_as_one(tmp_path, monkeypatch):
     """A backend's own defaults (SCIP's DEFAULT_SETTINGS) decide the search as much as a
