@@ -28,7 +28,7 @@ from ..errors import InputError
 from ..formula import atoms, to_text
 from ..solvers import DEFAULT_SOLVER, Status
 from ..inputs import read_text_input
-from .harness import _progress, _raise_if, ctrl_c_flag, execute, finished_futures, stop_pool
+from .harness import _progress, _raise_if, ctrl_c_flag, execute, finished_futures, process_pool
 from .runs import Run
 from .table import CsvAppender, done_keys, key_rows, prepare, read
 
@@ -237,17 +237,11 @@ def _execute_groups(todo, jobs: int, stop):
             _raise_if(stop)
             yield i, run_group(missing), done
         return
-    from concurrent.futures import ProcessPoolExecutor
-    pool = ProcessPoolExecutor(jobs)
-    try:
+    with process_pool(jobs) as pool:  # Ctrl-C, or the caller stopped: no queued formula starts
         futs = {pool.submit(run_group, missing): (i, done) for i, missing, done in todo}
         for fut in finished_futures(futs, stop):
             i, done = futs[fut]
             yield i, fut.result(), done
-    except BaseException:  # Ctrl-C, or the caller stopped: no queued formula starts
-        stop_pool(pool)
-        raise
-    pool.shutdown()
 
 
 def _old_rows(out) -> dict:

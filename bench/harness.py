@@ -469,6 +469,21 @@ def _raise_if(stop: threading.Event) -> None:
         raise KeyboardInterrupt
 
 
+@contextlib.contextmanager
+def process_pool(jobs: int):
+    """A pool of ``jobs`` processes (concurrent.futures) that, left by an exception (Ctrl-C,
+    a failed run, a caller that stopped early), starts no queued run and ends the running ones
+    (:func:`stop_pool`), and otherwise waits for its workers to exit."""
+    from concurrent.futures import ProcessPoolExecutor
+    pool = ProcessPoolExecutor(jobs)
+    try:
+        yield pool
+    except BaseException:
+        stop_pool(pool)
+        raise
+    pool.shutdown()
+
+
 def finished_futures(futures, stop: threading.Event):
     """Each of the ``futures`` (concurrent.futures) as it finishes; KeyboardInterrupt once
     Ctrl-C's flag ``stop`` (:func:`ctrl_c_flag`) is set, looked at every POLL_SECONDS."""
@@ -550,16 +565,12 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
                 raise
             client.close()
         elif jobs > 1:
-            from concurrent.futures import ProcessPoolExecutor
-            pool = ProcessPoolExecutor(jobs)
-            try:
+            # Ctrl-C (here or in a worker): no queued run starts, none in flight is written,
+            # the finished rows are on disk
+            with process_pool(jobs) as pool:
                 futs = {pool.submit(execute, r): r for r in runs}
                 for fut in finished_futures(futs, stop):
                     finish_future(futs[fut], fut)
-            except BaseException:  # Ctrl-C (here or in a worker): no queued run starts, none in
-                stop_pool(pool)   # flight is written, the finished rows are on disk
-                raise
-            pool.shutdown()
         else:
             for r in runs:
                 _raise_if(stop)

@@ -89,8 +89,8 @@ def with_configs(df: pd.DataFrame) -> pd.DataFrame:
     if "portfolio" in df.columns and df["portfolio"].nunique(dropna=False) > 1:  # k cores, not one
         parts.append(df["portfolio"].map(lambda v: f"portfolio {int(v)}" if pd.notna(v) else "one seed"))
     label = parts[0]
-    for q in parts[1:]:
-        label = label + " " + q
+    for q in parts[1:]:  # a part empty on some rows (settings of one solver only) adds nothing there
+        label = label + q.map(lambda s: " " + s if s else "")
     df[CONFIG] = label
     return df
 
@@ -100,14 +100,12 @@ def settings_label(df: pd.DataFrame) -> pd.Series:
     parameters that differ (:func:`setting_labels`), and the revision of the backend's own
     defaults where rows of one solver differ in it ("" or NaN: its first, ``r1``, or a table
     written before the column existed); "" where nothing does."""
-    out = pd.Series("", index=df.index)
-    if "settings" in df.columns and df["settings"].map(str).nunique() > 1:  # dicts or their text
-        out = setting_labels(df["settings"])
+    out = setting_labels(df["settings"]) if "settings" in df.columns else pd.Series("", index=df.index)
     if "solver_defaults" in df.columns:
         rev = df["solver_defaults"].map(lambda v: v if isinstance(v, str) and v else "r1")
         solver = df["solver"].astype(str) if "solver" in df.columns else pd.Series("", index=df.index)
-        if (rev.groupby(solver).nunique() > 1).any():
-            out = (out + " defaults " + rev).str.strip()
+        differs = solver.map(rev.groupby(solver).nunique() > 1)
+        out = out.where(~differs, (out + " defaults " + rev).str.strip())
     return out
 
 

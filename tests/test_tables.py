@@ -202,8 +202,6 @@ def test_the_clock_is_part_of_a_run_and_of_its_key():
     assert list(with_configs(df.iloc[:1])["config"]) == ["direct"]
 
 
-
-
 @pytest.mark.fast
 def test_configurations_are_labelled_by_the_settings_and_revisions_that_differ():
     """Rows of one case that differ only in solver settings are two configurations, named by
@@ -218,6 +216,10 @@ def test_configurations_are_labelled_by_the_settings_and_revisions_that_differ()
     assert list(setting_labels(pd.Series(["{}", "", "not a dict", None]))) == ["", "", "", ""]
     mixed = pd.DataFrame([{**row, "solver_defaults": "r2"}, {**row, "solver": "cvxpy:CPLEX", "solver_defaults": ""}])
     assert list(with_configs(mixed)["config"]) == ["direct scip", "direct cvxpy:CPLEX"]
+    three = pd.DataFrame([{**row, "solver_defaults": "r2"}, {**row, "solver_defaults": ""},
+                          {**row, "solver": "cvxpy:CPLEX", "solver_defaults": ""}])
+    assert list(with_configs(three)["config"]) == ["direct scip defaults r2", "direct scip defaults r1",
+                                                   "direct cvxpy:CPLEX"]
     two = pd.DataFrame([{**row, "solver_defaults": "r2"}, {**row, "solver_defaults": float("nan")}])
     assert list(with_configs(two)["config"]) == ["direct defaults r2", "direct defaults r1"]
 
@@ -250,6 +252,7 @@ def test_the_summary_keeps_apart_configurations_that_differ_only_in_solver_setti
                       ("| c", "paper, defaults r2"): "1.00x", ("| c", "tight, defaults r2"): "4.00x",
                       ("| d", "paper, defaults r2"): "1.00x", ("| d", "tight, defaults r2"): "4.00x"}, ratios
 
+
 def test_a_table_never_holds_runs_of_two_revisions_of_the_solvers_defaults_as_one(tmp_path, monkeypatch):
     """A backend's own defaults (SCIP's DEFAULT_SETTINGS) decide the search as much as a
     suite's settings: every row records their revision, the run key holds it, and a table
@@ -277,6 +280,7 @@ def test_a_table_never_holds_runs_of_two_revisions_of_the_solvers_defaults_as_on
     assert [r["solver_defaults"] for r in again] == [ScipBackend.defaults]
     labels = set(with_configs(read(out))["config"])
     assert labels == {"direct-tight defaults r1", f"direct-tight defaults {ScipBackend.defaults}"}
+
 
 def _tiny(tmp_path, settings='settings = {"timing/clocktype" = 1}\n'):
     p = tmp_path / "tiny.toml"
