@@ -128,7 +128,7 @@ def race(scenario: Scenario, seeds: list[int], **kwargs) -> dict:
             if not ready:  # past the limit and its slack: the rest are lost
                 for conn in pending:
                     ends[members[conn][0]] = "lost"
-                    failures.append((True, f"seed {members[conn][0]}: no answer within {patience:g} s"))
+                    failures.append((members[conn][0], True, f"seed {members[conn][0]}: no answer within {patience:g} s"))
                 break
             for conn in ready:
                 pending.discard(conn)
@@ -140,7 +140,7 @@ def race(scenario: Scenario, seeds: list[int], **kwargs) -> dict:
                     answer = ("died", True, f"seed {s}: the member died (exit code {proc.exitcode})")
                 if isinstance(answer, tuple):
                     ends[s] = answer[0]
-                    failures.append(answer[1:])
+                    failures.append((s, *answer[1:]))
                     continue
                 rows[s] = answer
                 ends[s] = str(answer["status"])
@@ -152,8 +152,8 @@ def race(scenario: Scenario, seeds: list[int], **kwargs) -> dict:
             _stop(proc)
             conn.close()
     if not rows:
-        why = "; ".join(m for _, m in failures)
-        if any(infra for infra, _ in failures):
+        why = "; ".join(m for _, _, m in sorted(failures, key=lambda f: f[0]))  # in seed order, not arrival
+        if any(infra for _, infra, _ in failures):
             raise InfrastructureError(f"portfolio: no member answered: {why}"[:500])
         raise RuntimeError(f"portfolio: every member raised: {why}"[:500])
     row = dict(rows[winner] if winner is not None else _best([rows[s] for s in seeds if s in rows]))
