@@ -105,16 +105,29 @@ def label(r) -> str:
     return "/".join(parts)
 
 
+def _allowance(p: float, res: float, sigma, rtol: float) -> tuple[float, float]:
+    scale = max(1.0, abs(p))
+    extra = 0.0 if res == 0.0 else (sigma * res if sigma is not None else math.inf)
+    return rtol * scale + extra, ALLOWANCE_CAP * scale
+
+
 def allowance(plan_row) -> tuple[float, float]:
     """(allowance, cap) of bounds compared with ``plan_row``'s judged objective p:
     BOUND_RTOL |p| + sensitivity * residual (inf when the residual is positive and the
     sensitivity unknown), and ALLOWANCE_CAP |p|."""
-    p = plan_row["objective_judged"]
-    scale = max(1.0, abs(p))
-    res = number(plan_row.get("judged_residual")) or 0.0
-    sigma = number(plan_row.get("polish_sensitivity"))
-    extra = 0.0 if res == 0.0 else (sigma * res if sigma is not None else math.inf)
-    return BOUND_RTOL * scale + extra, ALLOWANCE_CAP * scale
+    return _allowance(float(plan_row["objective_judged"]), number(plan_row.get("judged_residual")) or 0.0,
+                      number(plan_row.get("polish_sensitivity")), BOUND_RTOL)
+
+
+def proof_allowance(row) -> tuple[float, float]:
+    """(allowance, cap) of an optimal row's judged objective p above its own lower bound d:
+    BOUND_RTOL |p| + gap |p| (the solver's proof is within its gap) + sensitivity * the
+    larger residual of the solver's plan and the judged point (the solver's plan, in the same
+    discrete plan, violates the rows by its residual: the plan's optimum is at most sensitivity
+    times that above its cost); inf when a residual is positive and the sensitivity unknown."""
+    res = max(number(row.get("judged_residual")) or 0.0, number(row.get("plan_residual")) or 0.0)
+    return _allowance(float(row["objective_judged"]), res, number(row.get("polish_sensitivity")),
+                      BOUND_RTOL + (number(row.get("gap")) or 0.0))
 
 
 def judge(rows: list[dict]) -> Verdict:
@@ -158,6 +171,15 @@ def judge(rows: list[dict]) -> Verdict:
                 reasons.append(f"{label(a)}'s bound {d:.10g} lies above {label(b)}'s plan at {p:.10g} by "
                                f"{excess:.3g}: within that plan's residual allowance {allow:.3g} but above "
                                f"the cap {cap:.3g}")
+    for r in planned:
+        if status_of(r) != Status.OPTIMAL or (d := lower_bound(r)) is None:
+            continue
+        p = float(r["objective_judged"])
+        allow, cap = proof_allowance(r)
+        if p - d > max(allow, cap):
+            reasons.append(f"{label(r)} proved the optimum {d:.10g}, but its plan judged by {r.get('judged_by')} "
+                           f"costs {p:.10g}, above by {p - d:.3g}: more than its allowance {allow:.3g} "
+                           f"and the cap {cap:.3g}, so that cost is not shown to be the optimum")
     for a, b in itertools.combinations(planned, 2):
         pa, pb = number(a.get("objective_polished")), number(b.get("objective_polished"))
         if pa is None or pb is None or not a.get("discrete_plan") or a.get("discrete_plan") != b.get("discrete_plan"):

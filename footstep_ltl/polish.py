@@ -39,7 +39,8 @@ POLISH_SETTINGS = {"tol_gap_abs": POLISH_SOLVER_TOL, "tol_gap_rel": POLISH_SOLVE
 #: the MIP's, so that its point verifies at POLISH_TOL
 SECOND_SOLVER = "scip"
 SECOND_SETTINGS = {"numerics/feastol": POLISH_SCIP_FEASTOL, "limits/gap": POLISH_SCIP_GAP}
-#: seconds of SCIP's second route; a point it holds at the limit is verified like any other
+#: seconds of SCIP's second route; a point it holds at the limit is taken only when its gap is
+#: within POLISH_SCIP_GAP (then verified like any other)
 SECOND_TIME_LIMIT = 1.0
 #: between the two: Clarabel again with a smaller static regularisation (its default is 1e-8),
 #: which often turns an "almost solved" point into a solved one at a few milliseconds
@@ -150,13 +151,20 @@ def _judge(scenario, fm, x, value, trace, feet) -> dict:
 
 
 def _solve_second(model):
-    """(values, status, objective) of the fixed QCQP by SCIP at SECOND_SETTINGS."""
+    """(values, status, objective) of the fixed QCQP by SCIP at SECOND_SETTINGS. A point is
+    taken only with SCIP's proof that it is optimal within POLISH_SCIP_GAP: at the time limit
+    SCIP may hold a feasible point far above the optimum (a heuristic's, with no row violated),
+    whose cost is not the plan's optimum, so such a point is refused with its gap."""
     from . import solvers
     res = solvers.solve(model, SECOND_SOLVER, time_limit=SECOND_TIME_LIMIT, settings=SECOND_SETTINGS,
                         relax=True)
-    if res.values is None or str(res.status) not in ("optimal", "time_limit", "gap_limit"):
-        return None, str(res.status), None
-    return list(res.values), str(res.status), res.objective
+    status = str(res.status)
+    if res.values is None or status not in ("optimal", "time_limit", "gap_limit"):
+        return None, status, None
+    if status != "optimal" and not (res.gap is not None and res.gap <= POLISH_SCIP_GAP):
+        gap = "unknown" if res.gap is None else f"{res.gap:.2g}"
+        return None, f"{status} (gap {gap}: not proved optimal)", None
+    return list(res.values), status, res.objective
 
 
 _MODELS: dict = {}

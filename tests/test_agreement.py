@@ -86,10 +86,12 @@ def _row(enc, status="optimal", obj=10.0, dual=10.0, polished=10.0, plan="a", se
 
 
 def test_agree_catches_what_it_must_and_only_that():
-    # solver values apart, same plan, same polished cost: agree
-    rows = [_row("direct", obj=15.153692, dual=15.153692, polished=15.15371215),
-            _row("direct-tight", obj=15.153711, dual=15.1537108, polished=15.15371215),
-            _row("product", obj=15.153708, dual=15.1537075, polished=15.15371215)]
+    # solver values apart, same plan, same polished cost: agree (the spread, 1.3e-6 relative,
+    # is what a plan residual of 1e-8 can move a cost of sensitivity 1e4 by)
+    rows = [dict(_row("direct", obj=15.153692, dual=15.153692, polished=15.15371215, sens=1e4), plan_residual=1e-8),
+            dict(_row("direct-tight", obj=15.153711, dual=15.1537108, polished=15.15371215, sens=1e4),
+                 plan_residual=1e-8),
+            dict(_row("product", obj=15.153708, dual=15.1537075, polished=15.15371215, sens=1e4), plan_residual=1e-8)]
     v = api.agree(rows)
     assert v.verdict == "agree" and v.problems == [] and v.reasons == [] and len(v.pairs) == 9
     # an encoding that cuts off the optimum: its bound is above another's verified plan
@@ -296,3 +298,40 @@ def test_an_inexact_polish_gives_way_to_the_more_exact_route():
     for r in out["rows"]:
         assert r["polish_status"].startswith("clarabel:optimal_inaccurate") and r["polish_route"] != "clarabel"
         assert r["polish_residual"] < 1e-8
+
+
+def test_a_plan_judged_far_above_its_own_proof_is_not_called_the_optimum():
+    """Map B, F R5 at N = 15: SCIP's polish route stopped at its limit holding a feasible point
+    of cost 64.35 while the plan's optimum is 3.3554; that point was taken as the polished
+    cost, every row polished to it, and the rows agreed on 64.35. An optimal row's judged cost
+    must lie within its allowance of its own proof (gap, and sensitivity times the larger of the
+    solver plan's and the judged point's residuals); beyond that and the cap it cannot be
+    judged. Within the allowance it agrees as before."""
+    far = [_row(e, obj=3.355444, dual=3.355444, polished=64.349926) for e in ("direct", "product")]
+    v = api.agree(far)
+    assert v.verdict == "cannot judge" and "not shown to be the optimum" in v.reasons[0]
+    # 5e-5 above the proof: within sensitivity 1e4 x the solver plan's residual 1e-8, agree
+    near = [dict(_row(e, polished=10.0 + 5e-5, sens=1e4), plan_residual=1e-8) for e in ("direct", "product")]
+    assert api.agree(near).agree
+    # the same excess with an exact solver plan: above the allowance and the cap (1e-5)
+    exact = [dict(r, plan_residual=1e-12) for r in near]
+    assert api.agree(exact).verdict == "cannot judge"
+    # the solver's gap is the proof's own slack
+    loose = [dict(r, gap=1e-5) for r in exact]
+    assert api.agree(loose).agree
+
+
+def test_scips_polish_route_takes_a_point_only_with_its_proof(monkeypatch):
+    """At its time limit SCIP may hold any feasible point; the polish takes it only when SCIP's
+    gap proves it optimal within POLISH_SCIP_GAP."""
+    from footstep_ltl import polish as pm
+    from footstep_ltl.solvers.base import SolveResult
+    got = {}
+    monkeypatch.setattr(solvers, "solve", lambda *a, **k: got["res"])
+    got["res"] = SolveResult(Status.TIME_LIMIT, objective=64.35, dual_bound=0.0, gap=1.0, values=[1.0])
+    x, status, value = pm._solve_second(None)
+    assert x is None and value is None and "not proved optimal" in status
+    got["res"] = SolveResult(Status.TIME_LIMIT, objective=3.0, dual_bound=3.0, gap=1e-9, values=[1.0])
+    assert pm._solve_second(None) == ([1.0], "time_limit", 3.0)
+    got["res"] = SolveResult(Status.OPTIMAL, objective=3.0, dual_bound=3.0, gap=0.0, values=[2.0])
+    assert pm._solve_second(None) == ([2.0], "optimal", 3.0)
