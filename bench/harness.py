@@ -22,6 +22,7 @@ import traceback
 
 from .. import api
 from .. import solvers
+from .. import warmstart
 from ..encodings.footstep import DEFAULT_FORMULATION
 from ..errors import InfrastructureError, InputError, infrastructural
 from ..inputs import read_text_input
@@ -199,7 +200,7 @@ def _case_runs(suite: str, data: dict, case: dict, where: str, rounds: tuple[int
         api.check_formulation(form)
     warms = case.get("warm_starts", data.get("warm_starts", ["auto"]))
     if not isinstance(warms, list) or not warms:
-        raise InputError(f"warm_starts: expected a list of auto, on, off, got {warms!r}")
+        raise InputError(f"warm_starts: expected a list of {', '.join(warmstart.MODES)}, got {warms!r}")
     for ws in warms:
         api.check_warm_start(ws)
     settings = {**data.get("settings", {}), **case.get("settings", {})}

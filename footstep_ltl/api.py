@@ -180,7 +180,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     row.update(size_row(inst))
     row["build_seconds"] = inst.build_seconds
     left = budget.left(0.01)  # the warm start and the solve share what the build left
-    ws = (_warm_start(inst, solver, left, settings, row, seed)
+    ws = (_warm_start(inst, solver, left, settings, row, seed, warmstart.shifts(warm_start))
           if wanted(warm_start, inst.fm.N) and warmstart.applies(inst.fm) else None)
     res = _solve_from(inst, solver, left, settings, ws, seed)
     row["solver_seed"] = seed
@@ -292,9 +292,9 @@ def floor_row(inst: Instance, solver: str, settings, values) -> dict:
             "floor_status": res.status}
 
 
-def _warm_start(inst: Instance, solver: str, time_limit, settings, row: dict, seed=None):
+def _warm_start(inst: Instance, solver: str, time_limit, settings, row: dict, seed=None, shift=False):
     """Run the warm start and note it in the row."""
-    ws = warmstart.warm_start(inst, solver, time_limit, settings, seed)
+    ws = warmstart.warm_start(inst, solver, time_limit, settings, seed, shift=shift)
     row.update(warmstart_seconds=ws.seconds, warmstart_objective=ws.objective,
                warmstart_profile=ws.profile, warmstart_clock_bound=ws.clock_bound)
     return ws

@@ -18,6 +18,13 @@ the theta range), with n = ceil(|tg - t1| / max_turn) the fewest steps that turn
 
 Each profile's theta_k is clipped to footstep k's own theta range. Under a fixed heading
 (``heading = "fixed"``) there is nothing to fix and no warm start is made (``applies``).
+
+With ``+shift`` (modes ``auto+shift``, ``on+shift``) the best plan is then improved in its
+*shift neighbourhood*: footstep k may take the sin and cos segments of the plan's footsteps
+k-1, k or k+1 (every turn made one footstep sooner or later), the other segments fixed at 0,
+and the restricted model is solved from the plan; repeated from each improvement, at most
+SHIFT_ROUNDS times, within a budget of its own as large as the profiles'. The paper's
+liveness scenario shows why: the optimum turns one footstep before the ``late`` profile.
 """
 from __future__ import annotations
 
@@ -28,7 +35,7 @@ import time
 from . import solvers
 from .encodings.geometry import COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE
 from .solvers import Status
-from .tolerances import ROUNDING_EPS, SEGMENT_TOL
+from .tolerances import MIP_GAP, ROUNDING_EPS, SEGMENT_TOL
 
 PROFILES = ("relaxation", "ramp", "late", "early")
 #: SCIP settings of the restricted solves: no cutting planes (the restricted models are small
@@ -39,7 +46,9 @@ BUDGET_SHARE, BUDGET_CAP = 0.2, 10.0
 #: ``auto`` warms up horizons from this length on: below it the whole search takes about as
 #: long as the profiles (paper's map A: N = 10 solves in about 2 s, N = 13 in about 12 s)
 AUTO_HORIZON = 12
-MODES = ("auto", "on", "off")
+MODES = ("auto", "on", "off", "auto+shift", "on+shift")
+#: rounds of the shift neighbourhood at most (each from the last round's improvement)
+SHIFT_ROUNDS = 2
 
 
 def applies(fm) -> bool:
@@ -53,7 +62,13 @@ def wanted(mode, horizon: int) -> bool:
         return mode
     if mode not in MODES:
         raise ValueError(f"unknown warm start {mode!r} (choose from {', '.join(MODES)})")
-    return mode == "on" or (mode == "auto" and horizon >= AUTO_HORIZON)
+    base = mode.removesuffix("+shift")
+    return base == "on" or (base == "auto" and horizon >= AUTO_HORIZON)
+
+
+def shifts(mode) -> bool:
+    """Does ``mode`` improve the profiles' best plan in its shift neighbourhood?"""
+    return isinstance(mode, str) and mode.endswith("+shift")
 
 
 @dataclass
@@ -107,8 +122,47 @@ def heading_fixings(fm, thetas) -> dict[int, float]:
     return fix
 
 
-def warm_start(inst, solver: str, time_limit: float | None = None, settings=None, seed=None) -> WarmStart:
-    """Solve the restricted models of every profile within the budget; the best plan found.
+def shift_fixings(fm, thetas) -> dict[int, float]:
+    """{variable index: 0} of every S[., k] and C[., k] segment of a free footstep k >= 2 that
+    none of thetas[k-1], thetas[k], thetas[k+1] (clipped to theta_k's bounds) lies in."""
+    m = fm.model
+    fix = {}
+    for k in range(2, fm.N):
+        iv = m.var_index(fm.theta[k])
+        near = [min(max(thetas[j], m.lb[iv]), m.ub[iv]) for j in (k - 1, k, k + 1) if j < fm.N]
+        for segs, B in ((SIN_SEGMENTS, fm.S), (COS_SEGMENTS, fm.C)):
+            allowed = {_segment(segs, t) for t in near}
+            for l, z in enumerate(B[k]):
+                if l not in allowed:
+                    fix[m.var_index(z)] = 0.0
+    return fix
+
+
+def _shift(inst, solver, out: WarmStart, budget: float, sub, seed) -> None:
+    """Improve ``out``'s plan in its shift neighbourhood (module docstring), in place; a round
+    that gains less than MIP_GAP (relative: within the restricted solve's own gap) ends them."""
+    fm, m = inst.fm, inst.model
+    t_start = time.process_time()
+    for rnd in range(1, SHIFT_ROUNDS + 1):
+        left = budget - (time.process_time() - t_start)
+        if left <= 0.05:
+            out.clock_bound = True
+            return
+        thetas = [fm.theta[k].value(out.values) for k in range(fm.N)]
+        res = solvers.solve(m.fixed(shift_fixings(fm, thetas)), solver, time_limit=left, settings=sub or None,
+                            initial=out.values, seed=seed)
+        out.clock_bound |= res.status is Status.TIME_LIMIT
+        out.tried.append((f"shift{rnd}", str(res.status), res.objective))
+        if res.values is None or res.objective >= out.objective - MIP_GAP * max(1.0, abs(out.objective)):
+            return
+        out.values, out.objective = res.values, res.objective
+        out.profile = f"{out.profile.split('+')[0]}+shift{rnd}"
+
+
+def warm_start(inst, solver: str, time_limit: float | None = None, settings=None, seed=None,
+               shift: bool = False) -> WarmStart:
+    """Solve the restricted models of every profile within the budget; the best plan found
+    (with ``shift``, then improved in its shift neighbourhood within a budget as large).
     ``seconds`` is the CPU time spent (the backends run in this process)."""
     t_start = time.process_time()
     budget = BUDGET_CAP if time_limit is None else min(BUDGET_CAP, BUDGET_SHARE * time_limit)
@@ -140,5 +194,7 @@ def warm_start(inst, solver: str, time_limit: float | None = None, settings=None
         out.tried.append((name, str(res.status), res.objective))
         if res.values is not None and (out.objective is None or res.objective < out.objective):
             out.values, out.objective, out.profile = res.values, res.objective, name
+    if shift and out.values is not None:
+        _shift(inst, solver, out, budget, sub, seed)
     out.seconds = time.process_time() - t_start
     return out

@@ -130,6 +130,44 @@ def test_warm_start_plan_is_a_plan_of_the_full_model(until_small):
     assert all(status != "time_limit" for _, status, _ in ws.tried)
 
 
+def test_the_shift_neighbourhood_frees_the_neighbours_segments_only(until_small):
+    """Footstep k keeps the segments of the plan's thetas at k-1, k and k+1; every other S and
+    C segment of k is fixed at 0, and nothing of the fixed footsteps 0 and 1 is touched."""
+    from footstep_ltl.encodings.geometry import COS_SEGMENTS, SIN_SEGMENTS
+    fm = api.build(until_small.with_(horizon=9), "direct-tight", SECTOR).fm
+    m = fm.model
+    thetas = [0.0, 0.0, 0.0, 0.0, 0.0, 0.8, 1.2, 1.5707963, 1.5707963]
+    fix = warmstart.shift_fixings(fm, thetas)
+    assert set(fix.values()) == {0.0}
+    for k in range(2, fm.N):
+        near = thetas[k - 1:k + 2]
+        for segs, B in ((SIN_SEGMENTS, fm.S), (COS_SEGMENTS, fm.C)):
+            free = {l for l, z in enumerate(B[k]) if m.var_index(z) not in fix}
+            assert free == {warmstart._segment(segs, t) for t in near}, (k, free)
+    # the turn one footstep sooner: footstep 4 may take footstep 5's segments (0.8 rad)
+    assert warmstart._segment(COS_SEGMENTS, 0.8) != warmstart._segment(COS_SEGMENTS, 0.0)
+    assert m.var_index(fm.C[4][warmstart._segment(COS_SEGMENTS, 0.8)]) not in fix
+
+
+def test_the_shift_rounds_keep_a_plan_of_the_full_model_no_worse(until_small):
+    """With +shift the warm start's plan is still a plan of the full model (the rounds only fix
+    segments at 0), never worse than the profiles' best, and named by its rounds."""
+    inst = api.build(until_small.with_(horizon=9), "direct-tight", SECTOR)
+    plain = warmstart.warm_start(inst, "scip", time_limit=30)
+    ws = warmstart.warm_start(inst, "scip", time_limit=30, shift=True)
+    assert ws.objective <= plain.objective + 1e-9
+    assert [t[0] for t in ws.tried[:len(plain.tried)]] == [t[0] for t in plain.tried]
+    assert any(name.startswith("shift") for name, _, _ in ws.tried)
+    m = inst.model
+    fixed = m.fixed({i: round(ws.values[i]) for i, t in enumerate(m.vtype) if t == "B"})
+    r = solve_model(fixed)
+    assert r.status == "optimal" and r.objective <= ws.objective + 1e-6
+    assert warmstart.wanted("auto+shift", 12) and not warmstart.wanted("auto+shift", 11)
+    assert warmstart.wanted("on+shift", 3) and warmstart.shifts("on+shift") and not warmstart.shifts("on")
+    row = api.solve(until_small.with_(horizon=9), "direct-tight", SECTOR, relaxation=False, warm_start="on+shift")
+    assert row["status"] == "optimal" and row["objective"] <= ws.objective + 1e-9
+
+
 def test_a_warm_start_cut_by_its_budget_says_that_its_plan_depends_on_the_clock(until_small):
     """The restricted solves share a time budget: where one stops at its share, or a profile
     gets no time, another machine (or the same one busier) may end with another plan, and the
