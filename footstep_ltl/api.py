@@ -314,19 +314,31 @@ def _solve_from(inst: Instance, solver: str, time_limit, settings, ws, seed=None
     return res
 
 
+#: the solver of the relaxation rows. With integrality dropped the model is a convex conic
+#: problem, which Clarabel (an interior-point solver, through cvxpy) solves in a fraction of a
+#: second in every formulation; SCIP's outer approximation can stall at its root on it (the
+#: paper formulation on map A: primal 1.2502561, dual bound still 0 after 268 s), and one
+#: relaxation solver for every row keeps the bounds comparable across the runs' solvers
+RELAXATION_SOLVER = "cvxpy:CLARABEL"
+
+
 def relaxation_row(inst: Instance, solver: str, time_limit, settings, row, rel=None) -> dict:
-    """Relaxation strength: the relaxed model's optimum and the root bound, with their gaps
-    (``rel``: the relaxation already solved, e.g. by the warm start)."""
+    """Relaxation strength: the relaxed model's optimum (by RELAXATION_SOLVER) and the root
+    bound, with their gaps (``rel``: the relaxation already solved by the run's solver, e.g.
+    by the warm start, which is then reused)."""
     if rel is None and time_limit is not None and time_limit < SKIP_BELOW:  # the run's budget is spent
         return {"relaxation_bound": None, "relaxation_status": Status.TIME_LIMIT, "relaxation_seconds": 0.0,
-                "relaxation_solver": f"{solver} (integrality dropped)", "relaxation_gap": None, "root_gap": None,
-                "relaxation_message": "not solved: the run's time limit was spent"}
+                "relaxation_solver": f"{RELAXATION_SOLVER} (integrality dropped)", "relaxation_gap": None,
+                "root_gap": None, "relaxation_message": "not solved: the run's time limit was spent"}
     if rel is None:
-        rel = solvers.solve(inst.model, solver, time_limit=time_limit, settings=settings, relax=True)
+        rel = solvers.solve(inst.model, RELAXATION_SOLVER, time_limit=time_limit, relax=True)
+        rel_solver = RELAXATION_SOLVER
+    else:
+        rel_solver = solver
     bound = {Status.OPTIMAL: rel.objective, Status.INFEASIBLE: math.inf}.get(rel.status)
     out = {"relaxation_bound": bound, "relaxation_status": rel.status,
            "relaxation_seconds": rel.solve_seconds,
-           "relaxation_solver": f"{solver} (integrality dropped)",
+           "relaxation_solver": f"{rel_solver} (integrality dropped)",
            "relaxation_vars": rel.extra.get("solver_vars"),
            "relaxation_constraints": rel.extra.get("solver_constraints"),
            "relaxation_gap": None, "root_gap": None}

@@ -2,7 +2,7 @@
 operators on the fixed-heading base model, a few also on the full one)."""
 import pytest
 
-from footstep_ltl import api
+from footstep_ltl import api, load, solvers
 from footstep_ltl.encodings.footstep import DEFAULT_FORMULATION, build as build_footstep
 
 ALL = ("direct", "direct-tight", "product", "product-relaxed")
@@ -188,6 +188,22 @@ def test_relaxation_bounds_hold_and_come_from_the_solved_model(quad, heading, fo
         assert r["relaxation_bound"] <= opt + tol
         assert r["root_bound"] <= opt + tol
         assert -1e-6 <= r["relaxation_gap"] <= 1 and r["root_gap"] >= -1e-6  # a tight relaxation: 0 within the tolerance
-        # the relaxation is the same model: same variables and rows handed to SCIP
-        assert (r["relaxation_vars"], r["relaxation_constraints"]) == (r["solver_vars"], r["solver_constraints"])
-        assert r["relaxation_solver"] == "scip (integrality dropped)" and r["relaxation_seconds"] >= 0
+        assert r["relaxation_solver"] == "cvxpy:CLARABEL (integrality dropped)" and r["relaxation_seconds"] >= 0
+    # the relaxation is that of the solved model: SCIP on the same model, integrality dropped,
+    # finds the same bound as Clarabel
+    inst = api.build(quad.with_(formula=formula, heading=heading), rows[0]["encoding"])
+    by_scip = solvers.solve(inst.model, "scip", relax=True)
+    assert by_scip.status == "optimal"
+    assert rows[0]["relaxation_bound"] == pytest.approx(by_scip.objective, rel=1e-6, abs=1e-6)
+
+
+def test_the_paper_formulations_relaxation_is_solved_not_left_at_its_limit():
+    """Map A, F R4 & G !R5 at N = 12 in the paper formulation: with integrality dropped SCIP
+    holds the relaxation's optimum 1.2502561 at once but its dual bound stays 0 at the root
+    until the limit, so relaxation rows of that formulation spent what was left of each run
+    and claimed no bound. Clarabel solves the same convex problem."""
+    inst = api.build(load("paper-until").with_(formula="F R4 & G !R5", horizon=12), "direct", "paper")
+    out = api.relaxation_row(inst, "scip", 10.0, None, {"status": "time_limit"})
+    assert out["relaxation_status"] == "optimal", out
+    assert out["relaxation_bound"] == pytest.approx(1.2502561, rel=1e-6)
+    assert out["relaxation_solver"].startswith("cvxpy:CLARABEL")
