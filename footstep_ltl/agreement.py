@@ -17,7 +17,13 @@ optimum (its dual bound, or objective minus gap). Then, for every pair:
 * the same proven status everywhere, no error, every optimal plan's trace verified, no plan
   where another row proved infeasibility;
 * two rows with the same discrete plan of the same footstep model, polished by the same route,
-  have the same polished cost (SAME_PLAN_RTOL).
+  have the same polished cost (SAME_PLAN_RTOL);
+* every optimal row's judged objective ``p`` lies above its own lower bound ``d`` by at most the
+  cap, or by at most ``a' = (BOUND_RTOL + gap) |p| + sigma r'`` (``r'`` the larger residual of
+  the solver's plan and of the judged point): the solver's plan is of the same discrete plan,
+  so the plan's optimum is at most ``sigma r'`` above its cost. Beyond both (or beyond the cap
+  with ``sigma`` unknown) the group cannot be judged: the judged cost is not shown to be the
+  optimum the row proved.
 
 A row cannot be judged when it holds a plan without a judged objective (a table written by an
 older version), or a polished value taken from another row (a cache); a group cannot be judged
@@ -176,10 +182,13 @@ def judge(rows: list[dict]) -> Verdict:
             continue
         p = float(r["objective_judged"])
         allow, cap = proof_allowance(r)
-        if p - d > max(allow, cap):
+        # within the cap, or explained by the solver plan's residual (a finite allowance): the
+        # judged cost is the optimum the row proved; an unknown sensitivity explains nothing
+        if p - d > cap and (not math.isfinite(allow) or p - d > allow):
+            why = "its sensitivity is unknown" if not math.isfinite(allow) else f"its allowance is {allow:.3g}"
             reasons.append(f"{label(r)} proved the optimum {d:.10g}, but its plan judged by {r.get('judged_by')} "
-                           f"costs {p:.10g}, above by {p - d:.3g}: more than its allowance {allow:.3g} "
-                           f"and the cap {cap:.3g}, so that cost is not shown to be the optimum")
+                           f"costs {p:.10g}, above by {p - d:.3g}: more than the cap {cap:.3g}, and {why}, "
+                           f"so that cost is not shown to be the optimum")
     for a, b in itertools.combinations(planned, 2):
         pa, pb = number(a.get("objective_polished")), number(b.get("objective_polished"))
         if pa is None or pb is None or not a.get("discrete_plan") or a.get("discrete_plan") != b.get("discrete_plan"):

@@ -126,9 +126,9 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
           warm_start: str | bool = "auto", seed: int | None = None) -> dict:
     """Solve one instance and verify its plan; returns one result row (a dict).
 
-    With ``warm_start`` ("on", or "auto": from horizon 12 on) the solver first gets a plan
-    found with the heading fixed along a few profiles (:mod:`footstep_ltl.warmstart`) as its
-    first incumbent; ``solve_seconds`` counts that time too (``warmstart_seconds`` is its
+    With ``warm_start`` ("on", or "auto": from horizon 12 on; "+shift" improves that plan in
+    its shift neighbourhood) the solver first gets a plan found with the heading fixed along a
+    few profiles (:mod:`footstep_ltl.warmstart`) as its first incumbent; ``solve_seconds`` counts that time too (``warmstart_seconds`` is its
     share), the time limit covers both, and the anytime figures count from the warm start's
     beginning.
 
@@ -137,8 +137,8 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
     and the anytime figures of the solve (:func:`anytime_row`).
 
     With ``relaxation`` the row also carries the continuous relaxation's optimum of exactly
-    the model the solver got (every binary relaxed to [0, 1], same backend, integrality
-    dropped), SCIP's root dual bound, and both gaps to the optimum when it is known. With
+    the model the solver got (every binary relaxed to [0, 1], solved by RELAXATION_SOLVER),
+    SCIP's root dual bound, and both gaps to the optimum when it is known. With
     ``floor`` it carries the time of the same instance with every discrete variable fixed at
     the plan's values (a convex QCQP): the distance of the MIP time to its limit.
 
@@ -212,8 +212,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         row["status"] = Status.ERROR
         row["message"] = "solver reported optimal without a solution"
     if relaxation:
-        rel = ws.relaxation if ws is not None and ws.relaxation.status.proven else None
-        row.update(relaxation_row(inst, solver, budget.left(), settings, row, rel))
+        row.update(relaxation_row(inst, solver, budget.left(), settings, row))
     if floor and res.values is not None:
         row.update(floor_row(inst, solver, settings, res.values))
     row.update(run_seconds=budget.cpu(), run_wall_seconds=budget.wall())
@@ -322,26 +321,23 @@ def _solve_from(inst: Instance, solver: str, time_limit, settings, ws, seed=None
 RELAXATION_SOLVER = "cvxpy:CLARABEL"
 
 
-def relaxation_row(inst: Instance, solver: str, time_limit, settings, row, rel=None) -> dict:
-    """Relaxation strength: the relaxed model's optimum (by RELAXATION_SOLVER) and the root
-    bound, with their gaps (``rel``: the relaxation already solved by the run's solver, e.g.
-    by the warm start, which is then reused)."""
-    if rel is None and time_limit is not None and time_limit < SKIP_BELOW:  # the run's budget is spent
-        return {"relaxation_bound": None, "relaxation_status": Status.TIME_LIMIT, "relaxation_seconds": 0.0,
-                "relaxation_solver": f"{RELAXATION_SOLVER} (integrality dropped)", "relaxation_gap": None,
-                "root_gap": None, "relaxation_message": "not solved: the run's time limit was spent"}
-    if rel is None:
+def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> dict:
+    """Relaxation strength: the relaxed model's optimum (by RELAXATION_SOLVER, whatever the
+    run's ``solver``) and the root bound, with their gaps. A relaxation solver that fails
+    leaves the row's relaxation columns empty with its message; the run's answer stands."""
+    out = {"relaxation_bound": None, "relaxation_status": Status.TIME_LIMIT, "relaxation_seconds": 0.0,
+           "relaxation_solver": f"{RELAXATION_SOLVER} (integrality dropped)", "relaxation_gap": None,
+           "root_gap": None}
+    if time_limit is not None and time_limit < SKIP_BELOW:  # the run's budget is spent
+        return {**out, "relaxation_message": "not solved: the run's time limit was spent"}
+    try:
         rel = solvers.solve(inst.model, RELAXATION_SOLVER, time_limit=time_limit, relax=True)
-        rel_solver = RELAXATION_SOLVER
-    else:
-        rel_solver = solver
+    except InputError as exc:  # e.g. Clarabel not installed
+        return {**out, "relaxation_status": Status.ERROR, "relaxation_message": str(exc)}
     bound = {Status.OPTIMAL: rel.objective, Status.INFEASIBLE: math.inf}.get(rel.status)
-    out = {"relaxation_bound": bound, "relaxation_status": rel.status,
-           "relaxation_seconds": rel.solve_seconds,
-           "relaxation_solver": f"{rel_solver} (integrality dropped)",
-           "relaxation_vars": rel.extra.get("solver_vars"),
-           "relaxation_constraints": rel.extra.get("solver_constraints"),
-           "relaxation_gap": None, "root_gap": None}
+    out.update(relaxation_bound=bound, relaxation_status=rel.status, relaxation_seconds=rel.solve_seconds)
+    if rel.message:
+        out["relaxation_message"] = rel.message
     opt = row.get("objective") if row.get("status") == Status.OPTIMAL else None
     if opt is not None:
         scale = max(1.0, abs(opt))

@@ -89,7 +89,8 @@ def _instance_args(p, many_encodings=False, cross=False):
                    "(the last stance held forever: infinite-word LTL)")
     p.add_argument("--warm-start", default="auto", choices=warmstart.MODES,
                    help="a first plan with the heading fixed along a few profiles before the search: "
-                        f"auto (from horizon {warmstart.AUTO_HORIZON} on, default), on, off")
+                        f"auto (from horizon {warmstart.AUTO_HORIZON} on, default), on, off; auto+shift "
+                        "and on+shift then improve its plan where turns come a footstep sooner or later")
     p.add_argument("--solver-seed", type=_int_in("--solver-seed", 0, MAX_SEED),
                    help="the solver's random seeds (0: SCIP's default path; s >= 1 shifts SCIP's seeds "
                         "and permutes constraints and variables)")

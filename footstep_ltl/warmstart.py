@@ -81,7 +81,7 @@ class WarmStart:
     seconds: float = 0.0
     #: (profile, status, objective) of every restricted solve
     tried: list = field(default_factory=list)
-    #: the continuous relaxation solved for the ``relaxation`` profile (reusable by the caller)
+    #: the continuous relaxation solved for the ``relaxation`` profile
     relaxation: object = None
     #: a solve stopped at its share of the budget, or a profile got no time: the plan found
     #: then depends on the machine's speed, and so does the search that starts from it
@@ -122,9 +122,11 @@ def heading_fixings(fm, thetas) -> dict[int, float]:
     return fix
 
 
-def shift_fixings(fm, thetas) -> dict[int, float]:
+def shift_fixings(fm, thetas, values=None) -> dict[int, float]:
     """{variable index: 0} of every S[., k] and C[., k] segment of a free footstep k >= 2 that
-    none of thetas[k-1], thetas[k], thetas[k+1] (clipped to theta_k's bounds) lies in."""
+    none of thetas[k-1], thetas[k], thetas[k+1] (clipped to theta_k's bounds) lies in, and, with
+    the plan's ``values``, that none of footsteps k-1, k, k+1 chose (at a breakpoint theta lies
+    in two segments: the plan's own choice stays free, so the plan stays feasible)."""
     m = fm.model
     fix = {}
     for k in range(2, fm.N):
@@ -132,6 +134,9 @@ def shift_fixings(fm, thetas) -> dict[int, float]:
         near = [min(max(thetas[j], m.lb[iv]), m.ub[iv]) for j in (k - 1, k, k + 1) if j < fm.N]
         for segs, B in ((SIN_SEGMENTS, fm.S), (COS_SEGMENTS, fm.C)):
             allowed = {_segment(segs, t) for t in near}
+            if values is not None:
+                allowed |= {l for j in (k - 1, k, k + 1) if 2 <= j < fm.N
+                            for l, z in enumerate(B[j]) if values[m.var_index(z)] > 0.5}
             for l, z in enumerate(B[k]):
                 if l not in allowed:
                     fix[m.var_index(z)] = 0.0
@@ -140,7 +145,8 @@ def shift_fixings(fm, thetas) -> dict[int, float]:
 
 def _shift(inst, solver, out: WarmStart, budget: float, sub, seed) -> None:
     """Improve ``out``'s plan in its shift neighbourhood (module docstring), in place; a round
-    that gains less than MIP_GAP (relative: within the restricted solve's own gap) ends them."""
+    that gains less than MIP_GAP (relative: within the restricted solve's own gap) is the last
+    (its plan is kept)."""
     fm, m = inst.fm, inst.model
     t_start = time.process_time()
     for rnd in range(1, SHIFT_ROUNDS + 1):
@@ -149,14 +155,17 @@ def _shift(inst, solver, out: WarmStart, budget: float, sub, seed) -> None:
             out.clock_bound = True
             return
         thetas = [fm.theta[k].value(out.values) for k in range(fm.N)]
-        res = solvers.solve(m.fixed(shift_fixings(fm, thetas)), solver, time_limit=left, settings=sub or None,
-                            initial=out.values, seed=seed)
+        res = solvers.solve(m.fixed(shift_fixings(fm, thetas, out.values)), solver, time_limit=left,
+                            settings=sub or None, initial=out.values, seed=seed)
         out.clock_bound |= res.status is Status.TIME_LIMIT
         out.tried.append((f"shift{rnd}", str(res.status), res.objective))
-        if res.values is None or res.objective >= out.objective - MIP_GAP * max(1.0, abs(out.objective)):
+        if res.values is None or res.objective >= out.objective:
             return
+        gain = out.objective - res.objective
         out.values, out.objective = res.values, res.objective
         out.profile = f"{out.profile.split('+')[0]}+shift{rnd}"
+        if gain < MIP_GAP * max(1.0, abs(out.objective)):
+            return
 
 
 def warm_start(inst, solver: str, time_limit: float | None = None, settings=None, seed=None,

@@ -164,8 +164,11 @@ def solve(model, solver: str = "SCIP", time_limit: float | None = None, relax: b
     try:
         prob.solve(solver=name, **kwargs)
     except cp.error.SolverError as exc:
-        data, _, _ = prob.get_problem_data(getattr(cp, name, name))
-        over = _licence_probe(name, data["c"].shape[0], data["A"].shape[0])
+        try:  # the sizes the licence probe needs; a solver that is not installed has none
+            data, _, _ = prob.get_problem_data(getattr(cp, name, name))
+            over = _licence_probe(name, data["c"].shape[0], data["A"].shape[0])
+        except cp.error.SolverError:
+            over = None
         text = over or " ".join(str(exc).split())[:300]
         return SolveResult(status=Status.LICENCE_LIMIT if over else Status.ERROR,
                            solve_seconds=time.perf_counter() - t0,

@@ -319,6 +319,13 @@ def test_a_plan_judged_far_above_its_own_proof_is_not_called_the_optimum():
     # the solver's gap is the proof's own slack
     loose = [dict(r, gap=1e-5) for r in exact]
     assert api.agree(loose).agree
+    # a sensitivity unknown (no conic solve gave multipliers) explains nothing beyond the cap:
+    # the case above with Clarabel failed and SCIP's route taken; within the cap it agrees
+    unknown = [dict(r, polish_sensitivity=None, polish_route="scip") for r in far]
+    v = api.agree(unknown)
+    assert v.verdict == "cannot judge" and "sensitivity is unknown" in v.reasons[0]
+    within = [dict(_row(e, polished=10.0 + 5e-6, sens=None), plan_residual=1e-8) for e in ("direct", "product")]
+    assert api.agree(within).agree  # 5e-7 relative, within the cap (1e-6)
 
 
 def test_scips_polish_route_takes_a_point_only_with_its_proof(monkeypatch):
@@ -331,6 +338,9 @@ def test_scips_polish_route_takes_a_point_only_with_its_proof(monkeypatch):
     got["res"] = SolveResult(Status.TIME_LIMIT, objective=64.35, dual_bound=0.0, gap=1.0, values=[1.0])
     x, status, value = pm._solve_second(None)
     assert x is None and value is None and "not proved optimal" in status
+    got["res"] = SolveResult(Status.TIME_LIMIT, objective=3.0, dual_bound=None, gap=None, values=[1.0])
+    x, status, value = pm._solve_second(None)
+    assert x is None and "gap unknown" in status
     got["res"] = SolveResult(Status.TIME_LIMIT, objective=3.0, dual_bound=3.0, gap=1e-9, values=[1.0])
     assert pm._solve_second(None) == ([1.0], "time_limit", 3.0)
     got["res"] = SolveResult(Status.OPTIMAL, objective=3.0, dual_bound=3.0, gap=0.0, values=[2.0])

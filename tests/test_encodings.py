@@ -207,3 +207,13 @@ def test_the_paper_formulations_relaxation_is_solved_not_left_at_its_limit():
     assert out["relaxation_status"] == "optimal", out
     assert out["relaxation_bound"] == pytest.approx(1.2502561, rel=1e-6)
     assert out["relaxation_solver"].startswith("cvxpy:CLARABEL")
+
+
+def test_a_relaxation_solver_that_is_missing_costs_the_row_nothing_but_its_relaxation(quad, monkeypatch):
+    """The relaxation rows' solver not installed: the run is answered and verified as ever, and
+    its relaxation columns say why they are empty (no exception, no bound claimed)."""
+    monkeypatch.setattr(api, "RELAXATION_SOLVER", "cvxpy:NO_SUCH_SOLVER")
+    row = api.solve(quad.with_(formula="F R4", horizon=5), "direct")
+    assert row["status"] == "optimal" and row["plan_ok"]
+    assert row["relaxation_status"] == "error" and row["relaxation_bound"] is None
+    assert "not installed" in row["relaxation_message"]

@@ -149,6 +149,22 @@ def test_the_shift_neighbourhood_frees_the_neighbours_segments_only(until_small)
     assert m.var_index(fm.C[4][warmstart._segment(COS_SEGMENTS, 0.8)]) not in fix
 
 
+def test_the_shift_neighbourhood_keeps_the_plans_own_segment_at_a_breakpoint(until_small):
+    """theta = 1 lies in two sin segments ([-1, 1] and [1, pi - 1]); a plan that chose the
+    second keeps it free, or the restricted model would cut off the plan it starts from."""
+    from footstep_ltl.encodings.geometry import SIN_SEGMENTS
+    fm = api.build(until_small.with_(horizon=9), "direct-tight", SECTOR).fm
+    m = fm.model
+    thetas = [0.0, 0.0] + [1.0] * (fm.N - 2)
+    first, second = warmstart._segment(SIN_SEGMENTS, 1.0), 3
+    assert first == 2 and SIN_SEGMENTS[second][0] == 1.0
+    values = [0.0] * m.n_vars
+    for k in range(2, fm.N):
+        values[m.var_index(fm.S[k][second])] = 1.0
+    assert m.var_index(fm.S[4][second]) in warmstart.shift_fixings(fm, thetas)
+    assert m.var_index(fm.S[4][second]) not in warmstart.shift_fixings(fm, thetas, values)
+
+
 def test_the_shift_rounds_keep_a_plan_of_the_full_model_no_worse(until_small):
     """With +shift the warm start's plan is still a plan of the full model (the rounds only fix
     segments at 0), never worse than the profiles' best, and named by its rounds."""
