@@ -100,6 +100,11 @@ def _bench_suite(name, data, where, repeat, time_limit, seeds) -> Suite:
     tl = time_limit if time_limit is not None else data.get("time_limit")
     chosen, skipped = _solvers(data, where)
     _check_settings(data.get("settings", {}), chosen, where)
+    for ws in data.get("warm_starts", []):  # the suite's own list, named as such (not by a case)
+        try:
+            api.check_warm_start(ws)
+        except InputError as exc:
+            raise InputError(f"{where}: warm_starts: {exc.message}") from None
     runs = []
     for i, case in enumerate(data.get("cases", [])):
         try:

@@ -175,6 +175,13 @@ def test_bad_suite_refused(tmp_path, capsys):
     assert main(["bench", str(p)]) == 2
     assert "unknown key(s): speed" in capsys.readouterr().err
     assert main(["bench", "no-such-suite"]) == 2
+    # a bad warm start in the suite's own list is named as the suite's, in one line
+    p.write_text('name = "x"\nwarm_starts = ["shift"]\n[[cases]]\nscenario = "paper-until"\n')
+    capsys.readouterr()
+    assert main(["bench", str(p)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and f"{p}: warm_starts: unknown warm start 'shift'" in err
+    assert "cases[0]" not in err
 
 
 def test_shipped_suites_expand():
