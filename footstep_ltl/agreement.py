@@ -19,9 +19,9 @@ optimum (its dual bound, or objective minus gap). Then, for every pair:
 * two rows with the same discrete plan of the same footstep model, polished by the same route,
   have the same polished cost (SAME_PLAN_RTOL);
 * every optimal row's judged objective ``p`` lies above its own lower bound ``d`` by at most the
-  cap, or by at most ``a' = (BOUND_RTOL + gap) |p| + sigma r'`` (``r'`` the larger residual of
-  the solver's plan and of the judged point): the solver's plan is of the same discrete plan,
-  so the plan's optimum is at most ``sigma r'`` above its cost. Beyond both (or beyond the cap
+  cap, or by at most ``a' = BOUND_RTOL |p| + (objective - d) + sigma r'`` (``r'`` the larger
+  residual of the solver's plan and of the judged point): the solver's plan is of the same
+  discrete plan, so the plan's optimum is at most ``sigma r'`` above its cost. Beyond both (or beyond the cap
   with ``sigma`` unknown) the group cannot be judged: the judged cost is not shown to be the
   optimum the row proved.
 
@@ -127,13 +127,21 @@ def allowance(plan_row) -> tuple[float, float]:
 
 def proof_allowance(row) -> tuple[float, float]:
     """(allowance, cap) of an optimal row's judged objective p above its own lower bound d:
-    BOUND_RTOL |p| + gap |p| (the solver's proof is within its gap) + sensitivity * the
+    BOUND_RTOL |p| + the proof's own slack (objective - d) + sensitivity * the
     larger residual of the solver's plan and the judged point (the solver's plan, in the same
     discrete plan, violates the rows by its residual: the plan's optimum is at most sensitivity
     times that above its cost); inf when a residual is positive and the sensitivity unknown."""
     res = max(number(row.get("judged_residual")) or 0.0, number(row.get("plan_residual")) or 0.0)
-    return _allowance(float(row["objective_judged"]), res, number(row.get("polish_sensitivity")),
-                      BOUND_RTOL + (number(row.get("gap")) or 0.0))
+    p = float(row["objective_judged"])
+    allow, cap = _allowance(p, res, number(row.get("polish_sensitivity")), BOUND_RTOL)
+    return allow + _proof_slack(row), cap
+
+
+def _proof_slack(row) -> float:
+    """How far the row's own proof leaves its plan above its bound: objective - lower bound,
+    from the row's numbers (not its gap column), never negative."""
+    obj, d = number(row.get("objective")), lower_bound(row)
+    return 0.0 if obj is None or d is None else max(0.0, obj - d)
 
 
 def judge(rows: list[dict]) -> Verdict:

@@ -316,9 +316,14 @@ def test_a_plan_judged_far_above_its_own_proof_is_not_called_the_optimum():
     # the same excess with an exact solver plan: above the allowance and the cap (1e-5)
     exact = [dict(r, plan_residual=1e-12) for r in near]
     assert api.agree(exact).verdict == "cannot judge"
-    # the solver's gap is the proof's own slack
-    loose = [dict(r, gap=1e-5) for r in exact]
-    assert api.agree(loose).agree
+    # the proof's own slack (objective - bound, within the solver's gap) is allowed: the
+    # solver's plan costs what the polish found, 5e-5 above the bound; read from the row's
+    # numbers, so an empty gap column (a CSV's NaN) changes nothing
+    slack = [dict(r, objective=10.0 + 5e-5, gap=5e-6) for r in exact]
+    assert api.agree(slack).agree
+    assert api.agree([dict(r, gap=float("nan")) for r in slack]).agree
+    # a gap column that claims slack the numbers do not have gives none
+    assert api.agree([dict(r, gap=1e-5) for r in exact]).verdict == "cannot judge"
     # a sensitivity unknown (no conic solve gave multipliers) explains nothing beyond the cap:
     # the case above with Clarabel failed and SCIP's route taken; within the cap it agrees
     unknown = [dict(r, polish_sensitivity=None, polish_route="scip") for r in far]
