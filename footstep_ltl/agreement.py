@@ -21,9 +21,9 @@ optimum (its dual bound, or objective minus gap). Then, for every pair:
 * every optimal row's judged objective ``p`` lies above its own lower bound ``d`` by at most the
   cap, or by at most ``a' = BOUND_RTOL |p| + (objective - d) + sigma r'`` (``r'`` the larger
   residual of the solver's plan and of the judged point): the solver's plan is of the same
-  discrete plan, so the plan's optimum is at most ``sigma r'`` above its cost. Beyond both (or beyond the cap
-  with ``sigma`` unknown) the group cannot be judged: the judged cost is not shown to be the
-  optimum the row proved.
+  discrete plan, so the plan's optimum is at most ``sigma r'`` above its cost. Beyond both (or
+  beyond the cap with ``sigma`` unknown) the group cannot be judged: the judged cost is not
+  shown to be the optimum the row proved.
 
 A row cannot be judged when it holds a plan without a judged objective (a table written by an
 older version), or a polished value taken from another row (a cache); a group cannot be judged

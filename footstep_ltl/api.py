@@ -128,9 +128,9 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
 
     With ``warm_start`` ("on", or "auto": from horizon 12 on; "+shift" improves that plan in
     its shift neighbourhood) the solver first gets a plan found with the heading fixed along a
-    few profiles (:mod:`footstep_ltl.warmstart`) as its first incumbent; ``solve_seconds`` counts that time too (``warmstart_seconds`` is its
-    share), the time limit covers both, and the anytime figures count from the warm start's
-    beginning.
+    few profiles (:mod:`footstep_ltl.warmstart`) as its first incumbent; ``solve_seconds``
+    counts that time too (``warmstart_seconds`` is its share), the time limit covers both, and
+    the anytime figures count from the warm start's beginning.
 
     ``seed`` selects the solver's random seeds (0: its default path), in the warm start too.
     The row carries the solver's effort where the backend reports it (:data:`EFFORT_COLUMNS`)
@@ -212,7 +212,7 @@ def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAU
         row["status"] = Status.ERROR
         row["message"] = "solver reported optimal without a solution"
     if relaxation:
-        row.update(relaxation_row(inst, solver, budget.left(), settings, row))
+        row.update(relaxation_row(inst, budget.left(), row))
     if floor and res.values is not None:
         row.update(floor_row(inst, solver, settings, res.values))
     row.update(run_seconds=budget.cpu(), run_wall_seconds=budget.wall())
@@ -321,9 +321,9 @@ def _solve_from(inst: Instance, solver: str, time_limit, settings, ws, seed=None
 RELAXATION_SOLVER = "cvxpy:CLARABEL"
 
 
-def relaxation_row(inst: Instance, solver: str, time_limit, settings, row) -> dict:
+def relaxation_row(inst: Instance, time_limit, row) -> dict:
     """Relaxation strength: the relaxed model's optimum (by RELAXATION_SOLVER, whatever the
-    run's ``solver``) and the root bound, with their gaps. A relaxation solver that fails
+    run's solver) and the root bound of ``row``, with their gaps. A relaxation solver that fails
     leaves the row's relaxation columns empty with its message; the run's answer stands."""
     out = {"relaxation_bound": None, "relaxation_status": Status.TIME_LIMIT, "relaxation_seconds": 0.0,
            "relaxation_solver": f"{RELAXATION_SOLVER} (integrality dropped)", "relaxation_gap": None,

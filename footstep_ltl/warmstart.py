@@ -81,8 +81,6 @@ class WarmStart:
     seconds: float = 0.0
     #: (profile, status, objective) of every restricted solve
     tried: list = field(default_factory=list)
-    #: the continuous relaxation solved for the ``relaxation`` profile
-    relaxation: object = None
     #: a solve stopped at its share of the budget, or a profile got no time: the plan found
     #: then depends on the machine's speed, and so does the search that starts from it
     clock_bound: bool = False
@@ -178,7 +176,6 @@ def warm_start(inst, solver: str, time_limit: float | None = None, settings=None
     fm, m = inst.fm, inst.model
     out = WarmStart()
     rel = solvers.solve(m, solver, time_limit=budget, settings=settings, relax=True, seed=seed)
-    out.relaxation = rel
     out.clock_bound = rel.status is Status.TIME_LIMIT
     theta = ([fm.theta[k].value(rel.values) for k in range(fm.N)]
              if rel.status is Status.OPTIMAL and rel.values is not None else None)

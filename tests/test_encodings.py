@@ -203,7 +203,7 @@ def test_the_paper_formulations_relaxation_is_solved_not_left_at_its_limit():
     until the limit, so relaxation rows of that formulation spent what was left of each run
     and claimed no bound. Clarabel solves the same convex problem."""
     inst = api.build(load("paper-until").with_(formula="F R4 & G !R5", horizon=12), "direct", "paper")
-    out = api.relaxation_row(inst, "scip", 10.0, None, {"status": "time_limit"})
+    out = api.relaxation_row(inst, 10.0, {"status": "time_limit"})
     assert out["relaxation_status"] == "optimal", out
     assert out["relaxation_bound"] == pytest.approx(1.2502561, rel=1e-6)
     assert out["relaxation_solver"].startswith("cvxpy:CLARABEL")
