@@ -30,13 +30,34 @@ from ..automata.selector import PROBE_SECONDS, choose
 from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
 from .study import CASE, automaton_encodings, product_translation, with_total_time
 
+#: the encoding study's four encodings (a table's own are :func:`candidates`)
 ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
-#: the grid of :func:`fit`
+#: the grid of :func:`fit` (a choice the table did not run is skipped)
 GRID = {"probe_seconds": (0.0, 0.5, 1.0, 2.0, 5.0),
         "feature": ("states", "transitions"),
         "per_subformula": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, math.inf),
         "automaton_choice": ("product", "product-relaxed"),
-        "fallback": ("direct", "direct-tight")}
+        "fallback": ("direct", "direct-tight", "direct-tight-binary")}
+
+
+def candidates(df: pd.DataFrame) -> tuple[str, ...]:
+    """The encodings a table ran, ``auto`` (which repeats one of them) aside, in the
+    registry's order."""
+    from ..encodings.base import ENCODINGS as REGISTRY
+    ran = set(df["encoding"])
+    return tuple(e for e in REGISTRY if e in ran and e != "auto")
+
+
+def _encs(m: pd.DataFrame) -> list[str]:
+    """The encodings among :func:`matrix`'s columns."""
+    from ..encodings.base import ENCODINGS as REGISTRY
+    return [e for e in REGISTRY if e in m.columns and e != "auto"]
+
+
+def _runs_on(m: pd.DataFrame, params: dict) -> bool:
+    """Whether every encoding the rule with ``params`` can choose is among ``m``'s columns."""
+    return params["fallback"] in m.columns and (params["probe_seconds"] <= 0
+                                                or params["automaton_choice"] in m.columns)
 
 
 def totals(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
@@ -98,7 +119,9 @@ def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
     small = finished & (size <= p.get("per_subformula", 1.0) * m["formula_subformulas"])
     auto_choice, fallback = p.get("automaton_choice", "product-relaxed"), p.get("fallback", "direct-tight")
     choice = pd.Series(fallback, index=m.index).where(~small, auto_choice)
-    t = m[fallback].where(~small, m[auto_choice]).astype(float)
+    t = m[fallback].astype(float)
+    if small.any():  # (a table without the automaton choice's rows never has a small automaton)
+        t = t.where(~small, m[auto_choice].astype(float))
     if fallback not in set(automaton_encodings()):  # the probe's translation, spent for nothing
         t = t + trans.clip(upper=probe).fillna(0.0).where(~small, 0.0)
     return t, choice
@@ -118,7 +141,7 @@ def rule_choices(m: pd.DataFrame, **params) -> pd.Series:
 
 def measure(m: pd.DataFrame, **params) -> dict:
     """SBS, VBS and the rule's shifted geometric means over the instances, the gap it closes."""
-    encs = [e for e in ENCODINGS if e in m.columns]
+    encs = _encs(m)
     sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
     sbs = min(sgm, key=sgm.get)
     vbs = shifted_geomean(m[encs].min(axis=1), TIME_SHIFT)
@@ -183,15 +206,16 @@ def measured_auto(df: pd.DataFrame) -> dict | None:
     encoding's, the virtual best's, and auto's over the single best; None without auto rows."""
     if "auto" not in set(df["encoding"]):
         return None
-    m = matrix(df, ENCODINGS + ("auto",))
-    if not len(m):
+    encs = candidates(df)
+    m = matrix(df, encs + ("auto",))
+    if not len(m) or not encs:
         return None
-    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in ENCODINGS}
+    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
     sbs = min(sgm, key=sgm.get)
     auto = shifted_geomean(m["auto"], TIME_SHIFT)
     chose = df[df["encoding"] == "auto"]["auto_choice"].value_counts().to_dict() if "auto_choice" in df else {}
     return {"instances": len(m), "sbs": sbs, "sbs_time": sgm[sbs], "auto_time": auto,
-            "vbs_time": shifted_geomean(m[list(ENCODINGS)].min(axis=1), TIME_SHIFT),
+            "vbs_time": shifted_geomean(m[list(encs)].min(axis=1), TIME_SHIFT),
             "auto_over_sbs": auto / sgm[sbs], "choices": chose}
 
 
@@ -202,6 +226,8 @@ def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
     keys = list(grid)
     for values in itertools.product(*(grid[k] for k in keys)):
         params = dict(zip(keys, values))
+        if not _runs_on(m, {"probe_seconds": PROBE_SECONDS, **params}):
+            continue
         t = shifted_geomean(rule_times(m, **params)[0], TIME_SHIFT)
         if t < best_time:
             best, best_time = params, t
@@ -216,7 +242,7 @@ def held_out_families(m: pd.DataFrame, grid: dict = GRID) -> dict | None:
     fam = m.index.to_series().str.extract(CASE)["family"]
     if fam.isna().any() or fam.nunique() < 2:
         return None
-    encs = [e for e in ENCODINGS if e in m.columns]
+    encs = _encs(m)
     rule, single = [], []
     for f in fam.unique():
         for h, test in m[fam == f].groupby("heading"):

@@ -255,6 +255,8 @@ def headline(df: pd.DataFrame, pair=HEADLINE, fnd: pd.DataFrame | None = None,
                      "ratio": float(ratio), "p": float(r["p"]),
                      **{f"fastest_k[{e}]": ",".join(str(k) for k in wins.loc[wins["fastest"] == e, "k"])
                         for e in pair}})
+    if not rows:  # the table did not run both of the pair
+        return pd.DataFrame()
     out = pd.DataFrame(rows)
     out["p_holm"] = np.nan
     for head, g in out.groupby("heading"):
@@ -311,7 +313,7 @@ def markdown(df: pd.DataFrame) -> str:
     fnd = findings(df)
     hl = headline(df, fnd=fnd, fast=tab)
     a, b = HEADLINE
-    out += ["", f"## {a} against {b}", "",
+    out += [] if not len(hl) else ["", f"## {a} against {b}", "",
             f"Per family, over its instances (all k, both variants; each the mean over its seeds): "
             f"{b}'s shifted geometric mean time over {a}'s (above 1: {a} is faster), Wilcoxon's "
             f"signed-rank p, Holm's p over the model's families, the faster where Holm's p < 0.05, "

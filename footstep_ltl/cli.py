@@ -532,19 +532,24 @@ def cmd_reach(args) -> int:
 
 
 def cmd_auto_fit(args) -> int:
-    from .bench.selector import fit_by_model, held_out_families, matrix, measured_auto, render_models, reproducible
+    from .bench.selector import (GRID, candidates, fit_by_model, held_out_families, matrix, measured_auto,
+                                 render_models, reproducible)
     from .bench.table import read_checked
     df = read_checked(args.table)
     missing = [c for c in ("formula_subformulas", "automaton_states") if c not in df.columns]
     if missing:
         raise InputError(f"{args.table}: no column {', '.join(missing)} (the rule reads the formula's and the "
                          "automaton's sizes, which tables of older versions do not record)")
-    m = matrix(df)
+    encs = candidates(df)
+    if not set(encs) & set(GRID["fallback"]):
+        raise InputError(f"{args.table}: no rows of {', '.join(GRID['fallback'])} (the rule's fallback "
+                         "is one of them)")
+    m = matrix(df, encs)
     if not len(m):
         raise InputError(f"{args.table}: no instance that every encoding ran")
     res = fit_by_model(m)
     res["auto"] = measured_auto(df)
-    print(render_models(res, reproducible(df), held_out_families(m)))
+    print(render_models(res, reproducible(df, encs), held_out_families(m)))
     return 0
 
 

@@ -5,7 +5,7 @@ import pytest
 from footstep_ltl import api, load, solvers
 from footstep_ltl.encodings.footstep import DEFAULT_FORMULATION, build as build_footstep
 
-ALL = ("direct", "direct-tight", "product", "product-relaxed")
+ALL = ("direct", "direct-tight", "direct-tight-binary", "product", "product-relaxed")
 
 
 def _agree(sc, formula, encodings=ALL, formulation=DEFAULT_FORMULATION, reference=api.REFERENCE_FORMULATION):
@@ -217,3 +217,15 @@ def test_a_relaxation_solver_that_is_missing_costs_the_row_nothing_but_its_relax
     assert row["status"] == "optimal" and row["plan_ok"]
     assert row["relaxation_status"] == "error" and row["relaxation_bound"] is None
     assert "not installed" in row["relaxation_message"]
+
+
+def test_direct_tight_binary_is_direct_tights_relaxation_with_binary_indicators(quad_fixed):
+    """Its rows are direct-tight's, so the LP relaxation is the same polytope: the same
+    relaxation bound; its indicators are binaries, which direct-tight's are not."""
+    sc = quad_fixed.with_(formula="(R1 | R4) U R2 & G(R4 -> X R2)")
+    out = api.compare(sc, ("direct-tight", "direct-tight-binary"), DEFAULT_FORMULATION, relaxation=True)
+    assert out["agree"], out["problems"] + out["reasons"]
+    tight, binary = out["rows"][:2]
+    assert tight["encoding_binaries"] == 0 < binary["encoding_binaries"]
+    assert tight["encoding_constraints"] == binary["encoding_constraints"]
+    assert binary["relaxation_bound"] == pytest.approx(tight["relaxation_bound"], rel=1e-6, abs=1e-9)

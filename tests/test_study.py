@@ -344,3 +344,43 @@ def test_a_rule_is_judged_on_the_families_it_was_not_fitted_on():
     assert bad["closed"] <= 0.0
     unnamed = table(False)
     assert selector.held_out_families(unnamed.set_axis([f"case{i}" for i in range(len(unnamed))]), grid) is None
+
+
+@pytest.mark.fast
+def test_auto_fit_weighs_the_encodings_the_table_ran_and_only_those(tmp_path, capsys):
+    """A table of the three direct encodings (no product rows, no automaton): direct-tight-binary
+    is fastest on both instances, so the fitted rule's fallback is it, the VBS is its time, and
+    no grid point that would choose a product encoding is tried (it would raise on a missing
+    column). A table with only product rows has no fallback: one line, exit 2."""
+    from footstep_ltl.cli import main
+    times = {"direct": (2.0, 3.0), "direct-tight": (3.0, 2.0), "direct-tight-binary": (1.0, 1.0)}
+    rows = [_row(case, enc, t[i]) for enc, t in times.items() for i, case in enumerate(("a", "b"))]
+    df = pd.DataFrame(rows)
+    assert selector.candidates(df) == ("direct", "direct-tight", "direct-tight-binary")
+    res = selector.fit(selector.matrix(df, selector.candidates(df)))
+    assert res["params"]["fallback"] == "direct-tight-binary" and res["params"]["probe_seconds"] == 0.0
+    assert res["vbs_time"] == pytest.approx(1.0) and res["rule_time"] == pytest.approx(1.0)
+    assert res["sbs"] == "direct-tight-binary"
+    table = tmp_path / "t.csv"
+    df.to_csv(table, index=False)
+    assert main(["auto-fit", str(table)]) == 0
+    assert "'fallback': 'direct-tight-binary'" in capsys.readouterr().out
+    prod = tmp_path / "p.csv"
+    pd.DataFrame([_row("a", "product", 1.0, states=3)]).to_csv(prod, index=False)
+    assert main(["auto-fit", str(prod)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no rows of direct" in err
+
+
+@pytest.mark.fast
+def test_the_study_tables_of_a_table_without_the_headline_pair():
+    """A study table of the direct encodings only (no product-relaxed): the markdown has its
+    sizes, fastest and pairs sections and no headline section (it raised KeyError before)."""
+    rows = [_row(f"visit-k{k}-feasible-fixed-N{5 + k}", enc, t * k, seed=s)
+            for k in (1, 2) for enc, t in (("direct", 1.0), ("direct-tight-binary", 2.0)) for s in (0, 1)]
+    df = pd.DataFrame(rows)
+    assert not len(study.headline(df))
+    md = study.markdown(df)
+    assert "## Fastest encoding, fixed heading" in md and "## Pairs per family" in md
+    assert "against product-relaxed" not in md
+    assert "| fixed | visit | direct | direct-tight-binary | 2 |" in md
