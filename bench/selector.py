@@ -1,6 +1,7 @@
 """The ``auto`` encoding's rule, fitted and measured as algorithm selectors are.
 
-From a saved table (the encoding study's), per instance (a case) and encoding: the total time
+From a saved table (the encoding study's), per instance (a case) and encoding (every encoding
+the table ran, ``auto`` aside: :func:`candidates`): the total time
 of a run (translation + build + solve; PAR1: a run that proved nothing counts at its time
 limit), its shifted geometric mean over the solver seeds (shift 1 s, as in
 :mod:`footstep_ltl.bench.stats`), and the instance's features known before solving (the
@@ -270,7 +271,7 @@ def render_models(res: dict, rep: dict | None = None, held: dict | None = None) 
         out += [f"[{h} heading]", render(f)]
     out += ["[both models, each its own rule]",
             f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
-            f"closes {res['closed']:.2f} of the gap ({res['rule_over_sbs']:.3f} x SBS)",
+            f"{_closes(res['closed'])} ({res['rule_over_sbs']:.3f} x SBS)",
             f"RULES = {res['rules']}"]
     if res.get("auto"):
         a = res["auto"]
@@ -280,13 +281,19 @@ def render_models(res: dict, rep: dict | None = None, held: dict | None = None) 
     if held:
         out.append(f"[families held out, {held['families']} families] rule fitted without the family "
                    f"{held['rule_time']:.3f} (single best chosen without it {held['held_out_sbs_time']:.3f}), "
-                   f"SBS {held['sbs']} {held['sbs_time']:.3f}, VBS {held['vbs_time']:.3f}: closes "
-                   f"{held['closed']:.2f} of the gap")
+                   f"SBS {held['sbs']} {held['sbs_time']:.3f}, VBS {held['vbs_time']:.3f}: "
+                   f"{_closes(held['closed'])}")
     if rep:
         out.append(f"[seeds held out, {rep['runs']} runs] SBS {rep['sbs_time']:.3f}, VBS {rep['vbs_time']:.3f}, "
-                   f"per-instance oracle from the other seeds {rep['oracle_time']:.3f}: closes "
-                   f"{rep['closed']:.2f} of the gap")
+                   f"per-instance oracle from the other seeds {rep['oracle_time']:.3f}: "
+                   f"{_closes(rep['closed'])}")
     return "\n".join(out)
+
+
+def _closes(share: float) -> str:
+    """The share of the SBS-VBS gap closed, in words; NaN when there is no gap (one encoding,
+    or the single best fastest on every instance)."""
+    return "no gap between SBS and VBS" if math.isnan(share) else f"closes {share:.2f} of the gap"
 
 
 def render(res: dict) -> str:
@@ -295,5 +302,5 @@ def render(res: dict) -> str:
         f"{res['instances']} instances; shifted geometric mean total time (s): "
         + ", ".join(f"{e} {v:.3f}" for e, v in res["sgm"].items()),
         f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
-        f"closes {res['closed']:.2f} of the gap ({res['rule_over_sbs']:.3f} x SBS)",
+        f"{_closes(res['closed'])} ({res['rule_over_sbs']:.3f} x SBS)",
         f"parameters {res['params']}; choices {res['choices']}"])

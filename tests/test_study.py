@@ -365,6 +365,11 @@ def test_auto_fit_weighs_the_encodings_the_table_ran_and_only_those(tmp_path, ca
     df.to_csv(table, index=False)
     assert main(["auto-fit", str(table)]) == 0
     assert "'fallback': 'direct-tight-binary'" in capsys.readouterr().out
+    one = tmp_path / "one.csv"  # one encoding: no gap to close, said so (it printed "nan")
+    df[df["encoding"] == "direct"].to_csv(one, index=False)
+    assert main(["auto-fit", str(one)]) == 0
+    out = capsys.readouterr().out
+    assert "no gap between SBS and VBS" in out and "nan" not in out
     prod = tmp_path / "p.csv"
     pd.DataFrame([_row("a", "product", 1.0, states=3)]).to_csv(prod, index=False)
     assert main(["auto-fit", str(prod)]) == 2
