@@ -304,3 +304,117 @@ def render(res: dict) -> str:
         f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}, rule {res['rule_time']:.3f}: "
         f"{_closes(res['closed'])} ({res['rule_over_sbs']:.3f} x SBS)",
         f"parameters {res['params']}; choices {res['choices']}"])
+
+
+# --- a richer rule class, to measure what a rule fitted in sample is worth ------------------
+
+#: the formula's features a tree may split on (known before any solve: the formula's size,
+#: operator counts from :func:`footstep_ltl.formula.operator_counts`, the horizon, and the
+#: counts per distinct subformula)
+TREE_OPERATORS = ("F", "G", "U", "X", "Not", "And", "Or")
+
+
+def syntax_features(df: pd.DataFrame, m: pd.DataFrame) -> pd.DataFrame:
+    """``m`` with the formula's features of :data:`TREE_OPERATORS` (each also per distinct
+    subformula), ``formula_length`` and ``horizon`` joined per case."""
+    from ..formula import operator_counts, size
+    first = df.drop_duplicates("case").set_index("case")
+    out = m.copy()
+    text = first["formula"].reindex(out.index)
+    counts = pd.DataFrame([operator_counts(t) for t in text], index=out.index)
+    sub = out["formula_subformulas"].astype(float)
+    for op in TREE_OPERATORS:
+        out[op] = counts[op].fillna(0.0) if op in counts else 0.0
+        out[f"{op}_per_subformula"] = out[op] / sub
+    out["formula_length"] = [size(t)["formula_length"] for t in text]
+    out["horizon"] = pd.to_numeric(first["horizon"].reindex(out.index), errors="coerce")
+    return out
+
+
+def tree_features(m: pd.DataFrame) -> list[str]:
+    return ["formula_subformulas", "formula_length", "horizon", *TREE_OPERATORS,
+            *(f"{op}_per_subformula" for op in TREE_OPERATORS)]
+
+
+def tree_fit(m: pd.DataFrame, depth: int = 2, min_leaf: int = 8):
+    """The tree of at most ``depth`` splits (feature <= threshold) over :func:`tree_features`,
+    each leaf one encoding, with the least sum of log(time + shift) over ``m``'s instances and
+    at least ``min_leaf`` instances per leaf: ("leaf", encoding) or (feature, threshold, left,
+    right). Exhaustive over the thresholds the instances take."""
+    encs, feats = _encs(m), tree_features(m)
+    X = m[feats].to_numpy(float)
+    T = (m[encs].astype(float) + TIME_SHIFT).apply(lambda c: c.map(math.log)).to_numpy()
+
+    def grow(idx, d):
+        tot = T[idx].sum(axis=0)
+        best = (tot.min(), ("leaf", encs[int(tot.argmin())]))
+        if d == 0 or len(idx) < 2 * min_leaf:
+            return best
+        for j, f in enumerate(feats):
+            order = idx[X[idx, j].argsort(kind="stable")]
+            xs, cs = X[order, j], T[order].cumsum(axis=0)
+            for i in range(min_leaf - 1, len(order) - min_leaf):
+                if xs[i] == xs[i + 1]:
+                    continue
+                if d == 1:
+                    cost = cs[i].min() + (tot - cs[i]).min()
+                    if cost < best[0]:
+                        best = (cost, (f, float(xs[i]), ("leaf", encs[int(cs[i].argmin())]),
+                                       ("leaf", encs[int((tot - cs[i]).argmin())])))
+                    continue
+                a, b = grow(order[:i + 1], d - 1), grow(order[i + 1:], d - 1)
+                if a[0] + b[0] < best[0]:
+                    best = (a[0] + b[0], (f, float(xs[i]), a[1], b[1]))
+        return best
+    import numpy as np
+    return grow(np.arange(len(m)), depth)[1]
+
+
+def tree_times(tree, m: pd.DataFrame) -> pd.Series:
+    """Per instance, the time of the encoding ``tree`` chooses."""
+    if tree[0] == "leaf":
+        return m[tree[1]].astype(float)
+    f, thr, left, right = tree
+    go = m[f] <= thr
+    return pd.concat([tree_times(left, m[go]), tree_times(right, m[~go])]).reindex(m.index)
+
+
+def tree_measure(df: pd.DataFrame, m: pd.DataFrame, depth: int = 2, min_leaf: int = 8) -> dict:
+    """A tree per base model (:func:`tree_fit`) in sample, and fitted without each family and
+    timed on it: the share of the SBS-VBS gap over all of ``m`` each closes."""
+    m = syntax_features(df, m)
+    fam = m.index.to_series().str.extract(CASE)["family"]
+    encs = _encs(m)
+    inside, held, trees = [], [], {}
+    for h, g in m.groupby("heading"):
+        trees[h] = tree_fit(g, depth, min_leaf)
+        inside.append(tree_times(trees[h], g))
+        if fam.notna().all() and fam.nunique() > 1:
+            for f in fam[g.index].unique():
+                out = g[fam[g.index] == f]
+                held.append(tree_times(tree_fit(g[fam[g.index] != f], depth, min_leaf), out))
+    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
+    sbs = min(sgm, key=sgm.get)
+    vbs = shifted_geomean(m[encs].min(axis=1), TIME_SHIFT)
+    gap = sgm[sbs] - vbs
+
+    def closed(parts):
+        if not parts or gap <= 0:
+            return math.nan, math.nan
+        t = shifted_geomean(pd.concat(parts), TIME_SHIFT)
+        return t, (sgm[sbs] - t) / gap
+    (t_in, c_in), (t_held, c_held) = closed(inside), closed(held)
+    return {"depth": depth, "min_leaf": min_leaf, "trees": trees, "sbs": sbs, "sbs_time": sgm[sbs],
+            "vbs_time": vbs, "in_sample_time": t_in, "in_sample_closed": c_in,
+            "held_out_time": t_held, "held_out_closed": c_held}
+
+
+def render_trees(res: dict) -> str:
+    """:func:`tree_measure`'s result in two lines."""
+    held = ("families held out: no families in the case names" if math.isnan(res["held_out_time"]) else
+            f"fitted without each family and timed on it {res['held_out_time']:.3f}: "
+            f"{_closes(res['held_out_closed'])}")
+    return (f"[trees of depth {res['depth']} over the formula's syntax, >= {res['min_leaf']} instances per leaf] "
+            f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}; in sample "
+            f"{res['in_sample_time']:.3f}: {_closes(res['in_sample_closed'])}; {held}\n"
+            f"trees = {res['trees']}")

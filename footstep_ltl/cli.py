@@ -533,7 +533,7 @@ def cmd_reach(args) -> int:
 
 def cmd_auto_fit(args) -> int:
     from .bench.selector import (GRID, candidates, fit_by_model, held_out_families, matrix, measured_auto,
-                                 render_models, reproducible)
+                                 render_models, render_trees, reproducible, tree_measure)
     from .bench.table import read_checked
     df = read_checked(args.table)
     missing = [c for c in ("formula_subformulas", "automaton_states") if c not in df.columns]
@@ -550,6 +550,8 @@ def cmd_auto_fit(args) -> int:
     res = fit_by_model(m)
     res["auto"] = measured_auto(df)
     print(render_models(res, reproducible(df, encs), held_out_families(m)))
+    if {"formula", "horizon"} <= set(df.columns):  # a richer rule class, fitted in sample and held out
+        print(render_trees(tree_measure(df, m)))
     return 0
 
 

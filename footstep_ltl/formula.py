@@ -306,3 +306,18 @@ def size(text: str) -> dict:
         return False
     f.traverse(visit)
     return {"formula_length": spot.length(f), "formula_subformulas": len(seen)}
+
+
+def operator_counts(text: str) -> dict:
+    """Per operator kind (Spot's ``kindstr``: ``F``, ``U``, ``And``, ``Not``, ``ap``, ...), the
+    number of distinct subformulas of that kind in the formula's DAG."""
+    seen = {}
+
+    def visit(g):
+        seen[g.id()] = g.kindstr()
+        return False
+    spot.formula(text).traverse(visit)
+    out: dict = {}
+    for kind in seen.values():
+        out[kind] = out.get(kind, 0) + 1
+    return out

@@ -389,3 +389,26 @@ def test_the_study_tables_of_a_table_without_the_headline_pair():
     assert "## Fastest encoding, fixed heading" in md and "## Pairs per family" in md
     assert "against product-relaxed" not in md
     assert "| fixed | visit | direct | direct-tight-binary | 2 |" in md
+
+
+@pytest.mark.fast
+def test_a_tree_over_the_formulas_syntax_fits_in_sample_and_is_timed_on_held_out_families():
+    """u-right (an until chain) is fast with direct, visit (eventualities) with direct-tight:
+    a one-split tree on the formula's U count picks the faster on every instance (closes the
+    whole gap in sample); fitted without a family it knows only the other family's encoding,
+    which is the slow one on the held-out family (closes less than nothing)."""
+    rows = []
+    for k in (1, 2, 3):
+        for fam, text, fast in (("u-right", " U ".join(f'"A{i}"' for i in range(k + 1)), "direct"),
+                                ("visit", " & ".join(f'F "A{i}"' for i in range(1, k + 1)), "direct-tight")):
+            for enc in ("direct", "direct-tight"):
+                r = _row(f"{fam}-k{k}-feasible-fixed-N{5 + k}", enc, 1.0 if enc == fast else 5.0)
+                rows.append({**r, "formula": text, "horizon": 5 + k})
+    df = pd.DataFrame(rows)
+    m = selector.matrix(df, selector.candidates(df))
+    res = selector.tree_measure(df, m, depth=1, min_leaf=2)
+    assert res["trees"]["fixed"][0] in ("U", "U_per_subformula", "F", "F_per_subformula")
+    assert res["in_sample_closed"] == pytest.approx(1.0)
+    assert res["held_out_closed"] < 0
+    text = selector.render_trees(res)
+    assert "closes 1.00 of the gap" in text and "fitted without each family" in text
