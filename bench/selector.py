@@ -27,6 +27,8 @@ import math
 
 import pandas as pd
 
+from ..errors import InputError
+
 from ..automata.selector import PROBE_SECONDS, choose
 from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
 from .study import CASE, automaton_encodings, product_translation, with_total_time
@@ -321,6 +323,13 @@ def syntax_features(df: pd.DataFrame, m: pd.DataFrame) -> pd.DataFrame:
     first = df.drop_duplicates("case").set_index("case")
     out = m.copy()
     text = first["formula"].reindex(out.index)
+    for case, t in text.items():
+        try:
+            spot_ok = isinstance(t, str) and bool(operator_counts(t))
+        except (SyntaxError, RuntimeError, TypeError, ValueError):
+            spot_ok = False
+        if not spot_ok:
+            raise InputError(f"case {case}: formula {t!r} is not a formula Spot parses")
     counts = pd.DataFrame([operator_counts(t) for t in text], index=out.index)
     sub = out["formula_subformulas"].astype(float)
     for op in TREE_OPERATORS:

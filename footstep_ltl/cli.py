@@ -547,11 +547,13 @@ def cmd_auto_fit(args) -> int:
     m = matrix(df, encs)
     if not len(m):
         raise InputError(f"{args.table}: no instance that every encoding ran")
+    # a richer rule class, fitted in sample and held out (first: a bad formula cell fails early)
+    trees = tree_measure(df, m) if {"formula", "horizon"} <= set(df.columns) else None
     res = fit_by_model(m)
     res["auto"] = measured_auto(df)
     print(render_models(res, reproducible(df, encs), held_out_families(m)))
-    if {"formula", "horizon"} <= set(df.columns):  # a richer rule class, fitted in sample and held out
-        print(render_trees(tree_measure(df, m)))
+    if trees is not None:
+        print(render_trees(trees))
     return 0
 
 

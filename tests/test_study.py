@@ -412,3 +412,17 @@ def test_a_tree_over_the_formulas_syntax_fits_in_sample_and_is_timed_on_held_out
     assert res["held_out_closed"] < 0
     text = selector.render_trees(res)
     assert "closes 1.00 of the gap" in text and "fitted without each family" in text
+
+
+@pytest.mark.fast
+def test_auto_fit_names_a_formula_cell_spot_cannot_parse_before_printing_anything(tmp_path, capsys):
+    from footstep_ltl.cli import main
+    rows = [{**_row(f"visit-k{k}-feasible-fixed-N6", enc, 1.0 + k), "formula": 'F "A1"', "horizon": 6}
+            for k in (1, 2) for enc in ("direct", "direct-tight")]
+    for bad in ("F ((", None):
+        rows[0]["formula"] = bad
+        table = tmp_path / "t.csv"
+        pd.DataFrame(rows).to_csv(table, index=False)
+        assert main(["auto-fit", str(table)]) == 2
+        out, err = capsys.readouterr()
+        assert out == "" and err.count("\n") == 1 and "visit-k1-feasible-fixed-N6" in err
