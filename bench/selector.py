@@ -25,6 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import numpy as np
 import pandas as pd
 
 from ..errors import InputError
@@ -323,14 +324,15 @@ def syntax_features(df: pd.DataFrame, m: pd.DataFrame) -> pd.DataFrame:
     first = df.drop_duplicates("case").set_index("case")
     out = m.copy()
     text = first["formula"].reindex(out.index)
+    parsed = []
     for case, t in text.items():
         try:
-            spot_ok = isinstance(t, str) and bool(operator_counts(t))
+            parsed.append(operator_counts(t) if isinstance(t, str) else None)
         except (SyntaxError, RuntimeError, TypeError, ValueError):
-            spot_ok = False
-        if not spot_ok:
+            parsed.append(None)
+        if not parsed[-1]:
             raise InputError(f"case {case}: formula {t!r} is not a formula Spot parses")
-    counts = pd.DataFrame([operator_counts(t) for t in text], index=out.index)
+    counts = pd.DataFrame(parsed, index=out.index)
     sub = out["formula_subformulas"].astype(float)
     for op in TREE_OPERATORS:
         out[op] = counts[op].fillna(0.0) if op in counts else 0.0
@@ -340,17 +342,17 @@ def syntax_features(df: pd.DataFrame, m: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def tree_features(m: pd.DataFrame) -> list[str]:
-    return ["formula_subformulas", "formula_length", "horizon", *TREE_OPERATORS,
-            *(f"{op}_per_subformula" for op in TREE_OPERATORS)]
+#: the columns a tree splits on (:func:`syntax_features`)
+TREE_FEATURES = ("formula_subformulas", "formula_length", "horizon", *TREE_OPERATORS,
+                 *(f"{op}_per_subformula" for op in TREE_OPERATORS))
 
 
 def tree_fit(m: pd.DataFrame, depth: int = 2, min_leaf: int = 8):
-    """The tree of at most ``depth`` splits (feature <= threshold) over :func:`tree_features`,
+    """The tree of at most ``depth`` splits (feature <= threshold) over :data:`TREE_FEATURES`,
     each leaf one encoding, with the least sum of log(time + shift) over ``m``'s instances and
     at least ``min_leaf`` instances per leaf: ("leaf", encoding) or (feature, threshold, left,
     right). Exhaustive over the thresholds the instances take."""
-    encs, feats = _encs(m), tree_features(m)
+    encs, feats = _encs(m), list(TREE_FEATURES)
     X = m[feats].to_numpy(float)
     T = (m[encs].astype(float) + TIME_SHIFT).apply(lambda c: c.map(math.log)).to_numpy()
 
@@ -375,7 +377,6 @@ def tree_fit(m: pd.DataFrame, depth: int = 2, min_leaf: int = 8):
                 if a[0] + b[0] < best[0]:
                     best = (a[0] + b[0], (f, float(xs[i]), a[1], b[1]))
         return best
-    import numpy as np
     return grow(np.arange(len(m)), depth)[1]
 
 
