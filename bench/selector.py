@@ -44,18 +44,29 @@ GRID = {"probe_seconds": (0.0, 0.5, 1.0, 2.0, 5.0),
         "fallback": ("direct", "direct-tight", "direct-tight-binary")}
 
 
-def candidates(df: pd.DataFrame) -> tuple[str, ...]:
-    """The encodings a table ran, ``auto`` (which repeats one of them) aside, in the
-    registry's order."""
+def _registered(names) -> tuple[str, ...]:
+    """The registered encodings among ``names``, ``auto`` (which repeats one of them) aside, in
+    the registry's order."""
     from ..encodings.base import ENCODINGS as REGISTRY
-    ran = set(df["encoding"])
-    return tuple(e for e in REGISTRY if e in ran and e != "auto")
+    names = set(names)
+    return tuple(e for e in REGISTRY if e in names and e != "auto")
+
+
+def candidates(df: pd.DataFrame) -> tuple[str, ...]:
+    """The encodings a table ran, ``auto`` aside, in the registry's order."""
+    return _registered(df["encoding"])
 
 
 def _encs(m: pd.DataFrame) -> list[str]:
     """The encodings among :func:`matrix`'s columns."""
-    from ..encodings.base import ENCODINGS as REGISTRY
-    return [e for e in REGISTRY if e in m.columns and e != "auto"]
+    return list(_registered(m.columns))
+
+
+def _single_and_virtual(m: pd.DataFrame, encs) -> tuple[dict, str, float]:
+    """Over ``m``'s instances: each encoding's shifted geometric mean, the single best
+    encoding (SBS) and the virtual best's time (VBS, the fastest encoding per instance)."""
+    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
+    return sgm, min(sgm, key=sgm.get), shifted_geomean(m[list(encs)].min(axis=1), TIME_SHIFT)
 
 
 def _runs_on(m: pd.DataFrame, params: dict) -> bool:
@@ -145,10 +156,7 @@ def rule_choices(m: pd.DataFrame, **params) -> pd.Series:
 
 def measure(m: pd.DataFrame, **params) -> dict:
     """SBS, VBS and the rule's shifted geometric means over the instances, the gap it closes."""
-    encs = _encs(m)
-    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
-    sbs = min(sgm, key=sgm.get)
-    vbs = shifted_geomean(m[encs].min(axis=1), TIME_SHIFT)
+    sgm, sbs, vbs = _single_and_virtual(m, _encs(m))
     t, choice = rule_times(m, **params)
     rule = shifted_geomean(t, TIME_SHIFT)
     gap = sgm[sbs] - vbs
@@ -214,13 +222,11 @@ def measured_auto(df: pd.DataFrame) -> dict | None:
     m = matrix(df, encs + ("auto",))
     if not len(m) or not encs:
         return None
-    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
-    sbs = min(sgm, key=sgm.get)
+    sgm, sbs, vbs = _single_and_virtual(m, encs)
     auto = shifted_geomean(m["auto"], TIME_SHIFT)
     chose = df[df["encoding"] == "auto"]["auto_choice"].value_counts().to_dict() if "auto_choice" in df else {}
     return {"instances": len(m), "sbs": sbs, "sbs_time": sgm[sbs], "auto_time": auto,
-            "vbs_time": shifted_geomean(m[list(encs)].min(axis=1), TIME_SHIFT),
-            "auto_over_sbs": auto / sgm[sbs], "choices": chose}
+            "vbs_time": vbs, "auto_over_sbs": auto / sgm[sbs], "choices": chose}
 
 
 def fit(m: pd.DataFrame, grid: dict = GRID) -> dict:
@@ -246,7 +252,6 @@ def held_out_families(m: pd.DataFrame, grid: dict = GRID) -> dict | None:
     fam = m.index.to_series().str.extract(CASE)["family"]
     if fam.isna().any() or fam.nunique() < 2:
         return None
-    encs = _encs(m)
     rule, single = [], []
     for f in fam.unique():
         for h, test in m[fam == f].groupby("heading"):
@@ -254,9 +259,7 @@ def held_out_families(m: pd.DataFrame, grid: dict = GRID) -> dict | None:
             res = fit(train, grid)
             rule.append(rule_times(test, **res["params"])[0])
             single.append(test[res["sbs"]])
-    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
-    sbs = min(sgm, key=sgm.get)
-    vbs = shifted_geomean(m[encs].min(axis=1), TIME_SHIFT)
+    sgm, sbs, vbs = _single_and_virtual(m, _encs(m))
     t_rule = shifted_geomean(pd.concat(rule), TIME_SHIFT)
     gap = sgm[sbs] - vbs
     return {"instances": len(m), "families": fam.nunique(), "sbs": sbs, "sbs_time": sgm[sbs], "vbs_time": vbs,
@@ -354,7 +357,7 @@ def tree_fit(m: pd.DataFrame, depth: int = 2, min_leaf: int = 8):
     right). Exhaustive over the thresholds the instances take."""
     encs, feats = _encs(m), list(TREE_FEATURES)
     X = m[feats].to_numpy(float)
-    T = (m[encs].astype(float) + TIME_SHIFT).apply(lambda c: c.map(math.log)).to_numpy()
+    T = np.log(m[encs].to_numpy(float) + TIME_SHIFT)
 
     def grow(idx, d):
         tot = T[idx].sum(axis=0)
@@ -394,7 +397,6 @@ def tree_measure(df: pd.DataFrame, m: pd.DataFrame, depth: int = 2, min_leaf: in
     timed on it: the share of the SBS-VBS gap over all of ``m`` each closes."""
     m = syntax_features(df, m)
     fam = m.index.to_series().str.extract(CASE)["family"]
-    encs = _encs(m)
     inside, held, trees = [], [], {}
     for h, g in m.groupby("heading"):
         trees[h] = tree_fit(g, depth, min_leaf)
@@ -403,9 +405,7 @@ def tree_measure(df: pd.DataFrame, m: pd.DataFrame, depth: int = 2, min_leaf: in
             for f in fam[g.index].unique():
                 out = g[fam[g.index] == f]
                 held.append(tree_times(tree_fit(g[fam[g.index] != f], depth, min_leaf), out))
-    sgm = {e: shifted_geomean(m[e], TIME_SHIFT) for e in encs}
-    sbs = min(sgm, key=sgm.get)
-    vbs = shifted_geomean(m[encs].min(axis=1), TIME_SHIFT)
+    sgm, sbs, vbs = _single_and_virtual(m, _encs(m))
     gap = sgm[sbs] - vbs
 
     def closed(parts):

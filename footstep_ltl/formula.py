@@ -12,6 +12,7 @@ infinite-word meaning (X at the end looks at the repeated last letter; X and X[!
 """
 from __future__ import annotations
 
+from collections import Counter
 from functools import lru_cache
 import re
 
@@ -295,29 +296,25 @@ def to_text(f: spot.formula) -> str:
     raise ValueError(f"unsupported operator {kind}")
 
 
-def size(text: str) -> dict:
-    """Spot's size of a formula: ``spot.length`` and the number of distinct subformulas (the
-    nodes of its DAG, atoms included; Spot shares equal subformulas)."""
-    f = spot.formula(text)
-    seen = set()
-
-    def visit(g):
-        seen.add(g.id())
-        return False
-    f.traverse(visit)
-    return {"formula_length": spot.length(f), "formula_subformulas": len(seen)}
-
-
-def operator_counts(text: str) -> dict:
-    """Per operator kind (Spot's ``kindstr``: ``F``, ``U``, ``And``, ``Not``, ``ap``, ...), the
-    number of distinct subformulas of that kind in the formula's DAG."""
+def _kinds(f) -> dict:
+    """The formula's DAG: its distinct subformulas (Spot shares equal ones), id -> kind."""
     seen = {}
 
     def visit(g):
         seen[g.id()] = g.kindstr()
         return False
-    spot.formula(text).traverse(visit)
-    out: dict = {}
-    for kind in seen.values():
-        out[kind] = out.get(kind, 0) + 1
-    return out
+    f.traverse(visit)
+    return seen
+
+
+def size(text: str) -> dict:
+    """Spot's size of a formula: ``spot.length`` and the number of distinct subformulas (the
+    nodes of its DAG, atoms included; Spot shares equal subformulas)."""
+    f = spot.formula(text)
+    return {"formula_length": spot.length(f), "formula_subformulas": len(_kinds(f))}
+
+
+def operator_counts(text: str) -> dict:
+    """Per operator kind (Spot's ``kindstr``: ``F``, ``U``, ``And``, ``Not``, ``ap``, ...), the
+    number of distinct subformulas of that kind in the formula's DAG."""
+    return dict(Counter(_kinds(spot.formula(text)).values()))
