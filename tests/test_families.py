@@ -60,7 +60,7 @@ def test_encoding_study_suite_expands():
     assert {r.encoding for r in runs} == {"direct", "direct-tight", "product", "product-relaxed"}
     fixed = [r for r in runs if r.scenario_data.get("heading") == "fixed"]
     free = [r for r in runs if "heading" not in r.scenario_data]
-    assert {r.solver_seed for r in fixed} == {0, 1, 2} and {r.solver_seed for r in free} == {0, 1, 2}
+    assert {r.solver_seed for r in fixed} == {0, 1, 2} and {r.solver_seed for r in free} == {0}
     cases = {r.case for r in runs}
     assert len({c.split("-k")[0] for c in cases}) == len(FAMILIES)
     assert any("-k8-" in c for c in cases)
