@@ -209,7 +209,22 @@ def reproducible(df: pd.DataFrame, encodings=ENCODINGS) -> dict | None:
         return None
     gap = t["sbs"] - t["vbs"]
     return {"runs": len(logs["sbs"]), "sbs_time": t["sbs"], "vbs_time": t["vbs"], "oracle_time": t["oracle"],
-            "closed": (t["sbs"] - t["oracle"]) / gap if gap > 0 else math.nan}
+            "closed": (t["sbs"] - t["oracle"]) / gap if gap > 0 else math.nan, **_seeds_as_encodings(lw)}
+
+
+def _seeds_as_encodings(lw: pd.DataFrame) -> dict:
+    """The control for the virtual best's noise: the single best encoding alone, on the
+    instances run with every seed, one seed against the best of its seeds per instance (a
+    virtual best over seeds of one encoding, a gap no choice of encoding can close), and the
+    encodings' virtual best per seed on the same runs. ``lw`` holds log(time + shift) per
+    (case, seed) and encoding."""
+    n = lw.groupby(level=0).size()
+    full = lw[lw.index.get_level_values(0).isin(n[n == n.max()].index)]
+    sbs = full.mean().idxmin()
+    back = lambda logs: math.exp(float(np.mean(logs))) - TIME_SHIFT  # noqa: E731
+    return {"seed_encoding": sbs, "seeds": int(n.max()), "seed_instances": full.index.get_level_values(0).nunique(),
+            "one_seed_time": back(full[sbs]), "best_seed_time": back(full[sbs].groupby(level=0).min()),
+            "seed_vbs_time": back(full.min(axis=1))}
 
 
 def measured_auto(df: pd.DataFrame) -> dict | None:
@@ -293,7 +308,18 @@ def render_models(res: dict, rep: dict | None = None, held: dict | None = None) 
         out.append(f"[seeds held out, {rep['runs']} runs] SBS {rep['sbs_time']:.3f}, VBS {rep['vbs_time']:.3f}, "
                    f"per-instance oracle from the other seeds {rep['oracle_time']:.3f}: "
                    f"{_closes(rep['closed'])}")
+        out.append(f"[seeds as encodings, {rep['seed_instances']} instances x {rep['seeds']} seeds] "
+                   f"{rep['seed_encoding']} alone {rep['one_seed_time']:.3f} per seed, the best of its "
+                   f"{rep['seeds']} seeds per instance {rep['best_seed_time']:.3f}; the best encoding per seed "
+                   f"{rep['seed_vbs_time']:.3f}: the seeds' own gap is "
+                   f"{_share(rep['one_seed_time'] - rep['best_seed_time'], rep['one_seed_time'] - rep['seed_vbs_time'])}"
+                   f" the encodings'")
     return "\n".join(out)
+
+
+def _share(a: float, b: float) -> str:
+    """``a`` as a multiple of ``b``, in words ("n/a" when ``b`` is not positive)."""
+    return f"{a / b:.2f} x" if b > 0 else "n/a:"
 
 
 def _closes(share: float) -> str:

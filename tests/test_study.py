@@ -250,6 +250,19 @@ def test_the_reproducible_share_tells_seed_noise_from_instance_differences():
     assert selector.reproducible(table(noise=False))["closed"] == pytest.approx(1.0)
     assert selector.reproducible(table(noise=True))["closed"] <= 0.0
     assert selector.reproducible(table(False)[lambda d: d["solver_seed"] == 0]) is None
+    # the control: one encoding's own seeds as the virtual best's choices. Without noise its
+    # seeds agree (no gap of their own); with noise its best seed is as fast as the best encoding
+    steady, lucky = selector.reproducible(table(noise=False)), selector.reproducible(table(noise=True))
+    assert steady["best_seed_time"] == pytest.approx(steady["one_seed_time"])
+    assert steady["one_seed_time"] > steady["seed_vbs_time"]
+    assert lucky["best_seed_time"] == pytest.approx(lucky["seed_vbs_time"]) == pytest.approx(1.0)
+    assert lucky["one_seed_time"] > 2.0 and lucky["seeds"] == 2 and lucky["seed_instances"] == 4
+    text = selector.render_models({"fits": {}, "sbs": "direct", "sbs_time": 1.0, "vbs_time": 1.0, "rule_time": 1.0,
+                                   "closed": 0.0, "rule_over_sbs": 1.0, "rules": {}}, lucky)
+    assert "the seeds' own gap is 1.00 x the encodings'" in text
+    assert "the seeds' own gap is 0.00 x" in selector.render_models(
+        {"fits": {}, "sbs": "direct", "sbs_time": 1.0, "vbs_time": 1.0, "rule_time": 1.0, "closed": 0.0,
+         "rule_over_sbs": 1.0, "rules": {}}, steady)
 
 
 @pytest.mark.fast
