@@ -311,15 +311,16 @@ def render_models(res: dict, rep: dict | None = None, held: dict | None = None) 
         out.append(f"[seeds as encodings, {rep['seed_instances']} instances x {rep['seeds']} seeds] "
                    f"{rep['seed_encoding']} alone {rep['one_seed_time']:.3f} per seed, the best of its "
                    f"{rep['seeds']} seeds per instance {rep['best_seed_time']:.3f}; the best encoding per seed "
-                   f"{rep['seed_vbs_time']:.3f}: the seeds' own gap is "
-                   f"{_share(rep['one_seed_time'] - rep['best_seed_time'], rep['one_seed_time'] - rep['seed_vbs_time'])}"
-                   f" the encodings'")
+                   f"{rep['seed_vbs_time']:.3f}: the seeds' own gap "
+                   f"{_gaps(rep['one_seed_time'] - rep['best_seed_time'], rep['one_seed_time'] - rep['seed_vbs_time'])}")
     return "\n".join(out)
 
 
-def _share(a: float, b: float) -> str:
-    """``a`` as a multiple of ``b``, in words ("n/a" when ``b`` is not positive)."""
-    return f"{a / b:.2f} x" if b > 0 else "n/a:"
+def _gaps(seeds: float, encodings: float) -> str:
+    """The seeds' gap beside the encodings', in seconds and (when the encodings have one) as
+    a multiple of it."""
+    ratio = f" ({seeds / encodings:.2f} x the encodings')" if encodings > 0 else ""
+    return f"{seeds:.3f} s, the encodings' {encodings:.3f} s{ratio}"
 
 
 def _closes(share: float) -> str:
@@ -435,10 +436,10 @@ def tree_measure(df: pd.DataFrame, m: pd.DataFrame, depth: int = 2, min_leaf: in
     gap = sgm[sbs] - vbs
 
     def closed(parts):
-        if not parts or gap <= 0:
+        if not parts:
             return math.nan, math.nan
         t = shifted_geomean(pd.concat(parts), TIME_SHIFT)
-        return t, (sgm[sbs] - t) / gap
+        return t, ((sgm[sbs] - t) / gap if gap > 0 else math.nan)
     (t_in, c_in), (t_held, c_held) = closed(inside), closed(held)
     return {"depth": depth, "min_leaf": min_leaf, "trees": trees, "sbs": sbs, "sbs_time": sgm[sbs],
             "vbs_time": vbs, "in_sample_time": t_in, "in_sample_closed": c_in,

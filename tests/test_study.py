@@ -259,8 +259,8 @@ def test_the_reproducible_share_tells_seed_noise_from_instance_differences():
     assert lucky["one_seed_time"] > 2.0 and lucky["seeds"] == 2 and lucky["seed_instances"] == 4
     text = selector.render_models({"fits": {}, "sbs": "direct", "sbs_time": 1.0, "vbs_time": 1.0, "rule_time": 1.0,
                                    "closed": 0.0, "rule_over_sbs": 1.0, "rules": {}}, lucky)
-    assert "the seeds' own gap is 1.00 x the encodings'" in text
-    assert "the seeds' own gap is 0.00 x" in selector.render_models(
+    assert "the seeds' own gap 1.464 s, the encodings' 1.464 s (1.00 x the encodings')" in text
+    assert "the seeds' own gap 0.000 s, the encodings' 1.464 s (0.00 x" in selector.render_models(
         {"fits": {}, "sbs": "direct", "sbs_time": 1.0, "vbs_time": 1.0, "rule_time": 1.0, "closed": 0.0,
          "rule_over_sbs": 1.0, "rules": {}}, steady)
 
@@ -425,6 +425,12 @@ def test_a_tree_over_the_formulas_syntax_fits_in_sample_and_is_timed_on_held_out
     assert res["held_out_closed"] < 0
     text = selector.render_trees(res)
     assert "closes 1.00 of the gap" in text and "fitted without each family" in text
+    # one encoding: no gap to close, said as such (not "no families in the case names", as before)
+    one = df[df["encoding"] == "direct"]
+    res = selector.tree_measure(one, selector.matrix(one, ("direct",)), depth=1, min_leaf=2)
+    text = selector.render_trees(res)
+    assert "no families" not in text and text.count("no gap between SBS and VBS") == 2
+    assert res["held_out_time"] == pytest.approx(res["sbs_time"])
 
 
 @pytest.mark.fast
