@@ -266,7 +266,62 @@ def headline(df: pd.DataFrame, pair=HEADLINE, fnd: pd.DataFrame | None = None,
     return out
 
 
-STUDY_FIGURES = (growth_figures, fastest_figure)
+def seed_noise(df: pd.DataFrame) -> pd.DataFrame:
+    """Per instance run by every encoding with the same two or more seeds: the fastest encoding
+    on the mean over its seeds (shifted geometric mean), its lead (the runner-up's time over
+    its own, both + 1 s) and its seeds' spread (its slowest seed's time over its fastest, both
+    + 1 s). A lead below the spread is one that the encoding's own seeds exceed: which encoding
+    is fastest on that instance is within SCIP's run-to-run variability."""
+    d = parse(df)
+    if d is None:
+        return pd.DataFrame()
+    rn = stats.runs(with_total_time(d))
+    meta = d.drop_duplicates("case").set_index("case")[["family", "k", "heading", "variant"]]
+    rows = []
+    for case, g in rn.groupby("case", sort=False):
+        seeds = g.groupby(stats.CONFIG)["solver_seed"].apply(frozenset)
+        if len(seeds) < 2 or len(set(seeds)) > 1 or len(seeds.iloc[0]) < 2:
+            continue
+        mean = g.groupby(stats.CONFIG)["time"].apply(lambda x: stats.shifted_geomean(x, stats.TIME_SHIFT))
+        mean = mean.sort_values()
+        best = g[g[stats.CONFIG] == mean.index[0]]["time"] + stats.TIME_SHIFT
+        rows.append({"case": case, **meta.loc[case].to_dict(), "seeds": len(seeds.iloc[0]),
+                     "fastest": mean.index[0], "runner_up": mean.index[1],
+                     "lead": float((mean.iloc[1] + stats.TIME_SHIFT) / (mean.iloc[0] + stats.TIME_SHIFT)),
+                     "spread": float(best.max() / best.min())})
+    return pd.DataFrame(rows)
+
+
+def noise_figure(df: pd.DataFrame, out) -> list:
+    """Per model, one point per instance (:func:`seed_noise`): the fastest encoding's lead
+    against its own seeds' spread, log-log, with the diagonal; below it the lead is within
+    the seeds' variability."""
+    tab = seed_noise(df)
+    if not len(tab):
+        return []
+    heads = [h for h in HEADING_STYLE if h in set(tab["heading"])]
+    fig, axes = plt.subplots(1, len(heads), figsize=(WIDTH * 0.55 * len(heads), WIDTH * 0.55), squeeze=False)
+    order = _encodings(parse(df))
+    for ax, head in zip(axes.flat, heads):
+        t = tab[tab["heading"] == head]
+        for enc, g in t.groupby("fastest", sort=False):
+            j = order.index(enc) if enc in order else 9
+            ax.plot(g["spread"], g["lead"], _marker(enc, order), ms=2.5, ls="none", color=f"C{j}", label=enc,
+                    alpha=0.7)
+        hi = max(t["spread"].max(), t["lead"].max()) * 1.1
+        ax.plot([1, hi], [1, hi], color="0.4", lw=0.6)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("fastest encoding: slowest seed / fastest seed")
+        ax.set_ylabel("runner-up / fastest (means over seeds)")
+        ax.set_title(f"{head} heading: lead < spread on {int((t['lead'] < t['spread']).sum())} of {len(t)}",
+                     fontsize=6)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=4.5)
+    return _save(fig, out, "study-noise")
+
+
+STUDY_FIGURES = (growth_figures, fastest_figure, noise_figure)
 
 
 def sizes(df: pd.DataFrame) -> pd.DataFrame:
@@ -335,4 +390,16 @@ def markdown(df: pd.DataFrame) -> str:
         for r in f.itertuples():
             out.append(f"| {head} | {r.family} | {r.a} | {r.b} | {r.instances} | {r.ratio:.2f} | "
                        f"{r.p:.2g} | {r.p_holm:.2g} |")
+    noise = seed_noise(df)
+    if len(noise):
+        out += ["", "## Encodings against seeds", "",
+                "Per instance run by every encoding with the same seeds: the fastest encoding's lead (the "
+                "runner-up's time over its own, means over the seeds, both + 1 s) and the spread of the "
+                "fastest encoding's own seeds (slowest over fastest, both + 1 s). Where the lead is below "
+                "the spread, which encoding wins the instance is within SCIP's run-to-run variability.", "",
+                "| model | instances | seeds | median lead | median spread | lead < spread |",
+                "|---|---|---|---|---|---|"]
+        for head, g in noise.groupby("heading", sort=False):
+            out.append(f"| {head} | {len(g)} | {g['seeds'].max()} | {g['lead'].median():.2f} | "
+                       f"{g['spread'].median():.2f} | {int((g['lead'] < g['spread']).sum())} |")
     return "\n".join(out) + "\n"

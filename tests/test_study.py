@@ -137,9 +137,11 @@ def test_study_figures_are_drawn_from_a_table(tmp_path):  # 8 s of matplotlib: t
                         rows.append(r)
     df = pd.DataFrame(rows)
     from footstep_ltl.bench.stats import with_configs
-    paths = study.growth_figures(with_configs(df), tmp_path) + study.fastest_figure(with_configs(df), tmp_path)
+    paths = study.growth_figures(with_configs(df), tmp_path) + study.fastest_figure(with_configs(df), tmp_path) \
+        + study.noise_figure(with_configs(df), tmp_path)
     names = {p.name for p in paths}
-    assert {"study-solve-seconds.png", "study-encoding-binaries.pdf", "study-fastest.png"} <= names
+    assert {"study-solve-seconds.png", "study-encoding-binaries.pdf", "study-fastest.png",
+            "study-noise.png"} <= names
     tab = study.fastest(df)
     assert set(tab["fastest"]) == {"direct"} and len(tab) == 2 * 3 * 2
     # direct: 0.5k (+0.05 mean seed), direct-tight 1.0k: ratio of the shifted times
@@ -232,6 +234,27 @@ def test_each_model_gets_its_own_rule_and_a_rule_without_probe_costs_nothing():
     assert auto.choose(5, None, probe_seconds=0.0, fallback="direct") == (
         "direct", "the rule picks direct without translating")
     assert "RULES = " in selector.render_models(res)
+
+
+@pytest.mark.fast
+def test_an_encodings_lead_is_set_against_its_own_seeds_spread():
+    """visit-k1: direct 1 s on both seeds, direct-tight 5 s: a lead of 3 (6/2) over a spread
+    of 1. visit-k2: direct 1 s and 3 s, direct-tight 3 s and 1 s: no lead (1.0) within a
+    spread of 2 (4/2). An instance with one seed, or with seeds that differ between the
+    encodings, has no spread to weigh against and is left out."""
+    times = {"visit-k1-feasible-fixed-N6": {"direct": (1.0, 1.0), "direct-tight": (5.0, 5.0)},
+             "visit-k2-feasible-fixed-N7": {"direct": (1.0, 3.0), "direct-tight": (3.0, 1.0)}}
+    rows = [_row(c, e, t, seed=s) for c, enc in times.items() for e, ts in enc.items() for s, t in enumerate(ts)]
+    rows += [_row("visit-k3-feasible-fixed-N8", e, 1.0) for e in ("direct", "direct-tight")]
+    rows += [_row("visit-k4-feasible-fixed-N9", "direct", 1.0, seed=s) for s in (0, 1)]
+    rows += [_row("visit-k4-feasible-fixed-N9", "direct-tight", 1.0, seed=s) for s in (0, 2)]
+    tab = study.seed_noise(pd.DataFrame(rows)).set_index("k")
+    assert list(tab.index) == [1, 2]
+    assert tab.loc[1, "fastest"] == "direct" and tab.loc[1, "lead"] == pytest.approx(3.0)
+    assert tab.loc[1, "spread"] == pytest.approx(1.0)
+    assert tab.loc[2, "lead"] == pytest.approx(1.0) and tab.loc[2, "spread"] == pytest.approx(2.0)
+    md = study.markdown(pd.DataFrame(rows))
+    assert "| fixed | 2 | 2 | 2.00 | 1.50 | 1 |" in md
 
 
 @pytest.mark.fast
