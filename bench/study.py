@@ -20,7 +20,7 @@ import math
 import re
 
 import matplotlib.pyplot as plt
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import FormatStrFormatter, MaxNLocator, NullFormatter
 import numpy as np
 import pandas as pd
 
@@ -300,7 +300,7 @@ def noise_figure(df: pd.DataFrame, out) -> list:
     if not len(tab):
         return []
     heads = [h for h in HEADING_STYLE if h in set(tab["heading"])]
-    fig, axes = plt.subplots(1, len(heads), figsize=(WIDTH * 0.55 * len(heads), WIDTH * 0.55), squeeze=False)
+    fig, axes = plt.subplots(1, len(heads), figsize=(WIDTH * 0.8 * len(heads), WIDTH * 0.8), squeeze=False)
     order = _encodings(parse(df))
     for ax, head in zip(axes.flat, heads):
         t = tab[tab["heading"] == head]
@@ -310,12 +310,18 @@ def noise_figure(df: pd.DataFrame, out) -> list:
                     alpha=0.7)
         hi = max(t["spread"].max(), t["lead"].max()) * 1.1
         ax.plot([1, hi], [1, hi], color="0.4", lw=0.6)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("fastest encoding: slowest seed / fastest seed")
-        ax.set_ylabel("runner-up / fastest (means over seeds)")
-        ax.set_title(f"{head} heading: lead < spread on {int((t['lead'] < t['spread']).sum())} of {len(t)}",
-                     fontsize=6)
+        ticks = [v for v in (1, 1.25, 1.5, 2, 3, 4, 6, 8, 12, 16, 32, 64) if v <= hi]
+        for axis, scale in ((ax.xaxis, ax.set_xscale), (ax.yaxis, ax.set_yscale)):
+            scale("log")
+            axis.set_ticks(ticks)
+            axis.set_major_formatter(FormatStrFormatter("%g"))
+            axis.set_minor_formatter(NullFormatter())
+        ax.set_xlim(0.98, hi)
+        ax.set_ylim(0.98, hi)
+        ax.set_xlabel("spread: its slowest seed / fastest seed")
+        ax.set_ylabel("lead: runner-up / fastest encoding")
+        ax.set_title(f"{head} heading: lead < spread on {int((t['lead'] < t['spread']).sum())} of {len(t)}"
+                     " instances", fontsize=6)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=4.5)
     return _save(fig, out, "study-noise")
