@@ -1,10 +1,16 @@
 """``auto``: an encoding chosen per instance, before any solve, by a rule fitted on the
 encoding study (the suite ``encoding-study``) by the harness's ``selector`` module.
 
-The rule reads what is known before solving: the formula's size (Spot's length and distinct
-subformulas), and the minimal DFA's size when Spot translates the formula within
-``PROBE_SECONDS`` (the translation is cached, so a product encoding chosen afterwards reuses
-it; its time is the row's translation time whatever is chosen)::
+The rule is a tree per base model (the scenario's ``heading``, :data:`TREES`) of two splits
+over the formula's syntax, known before any solve (:func:`tree_features`: Spot's length and
+distinct subformulas, the distinct subformulas of each operator in :data:`TREE_OPERATORS`
+and each per distinct subformula, the horizon N). Each leaf names an encoding. A leaf that
+names a product encoding is taken only when Spot translates the formula within
+``PROBE_SECONDS`` (the translation is cached, so the product encoding reuses it); otherwise
+the choice is :data:`TREE_FALLBACK`.
+
+For a model without a tree, a threshold rule on the automaton's size applies
+(:func:`choose`, the parameters of :data:`RULES`)::
 
     no automaton within PROBE_SECONDS            -> FALLBACK
     automaton's FEATURE <= PER_SUBFORMULA
@@ -36,19 +42,65 @@ PER_SUBFORMULA = 1.0
 #: the encoding chosen for a small automaton, and otherwise
 AUTOMATON_CHOICE = "product-relaxed"
 FALLBACK = "direct-tight"
-#: the rule's parameters per base model (the scenario's ``heading``), from
-#: ``footstep-ltl auto-fit results/encoding-study.csv`` (236 instances; shifted geometric mean
-#: total time, a translation reused from Spot's cache charged what it cost). Under the fixed
-#: heading no rule of the grid beats ``direct`` alone (1.083 s). Under the full model the best
-#: rule fitted on all instances (product-relaxed when the minimal DFA has at most one state per
-#: distinct subformula, after a 0.5 s probe) gives 2.494 s against direct's 2.567 s, but fitted
-#: on ten families and timed on the eleventh, family by family, it gives 2.782 s: it does not
-#: carry over to formulas it was not fitted on, and ``direct`` does. So both models use
-#: ``direct`` without translating. A model not named here gets the module's defaults above
+#: the threshold rule's parameters per base model, for a model without a tree in
+#: :data:`TREES` (each model has one today). ``footstep-ltl auto-fit results/encoding-study.csv`` fits them
+#: too: under the fixed heading no threshold rule beats ``direct`` alone; under the full model
+#: the best (product-relaxed when the minimal DFA has at most one state per distinct
+#: subformula, after a 0.5 s probe) closes 0.14 of the gap in sample and, fitted without a
+#: family and timed on it, is slower than ``direct``. So a model without a tree uses ``direct``
+#: without translating. A model not named here gets the module's defaults above
 RULES: dict[str, dict] = {
     "fixed": {"probe_seconds": 0.0, "fallback": "direct"},
     "free": {"probe_seconds": 0.0, "fallback": "direct"},
 }
+
+
+#: the operators (Spot's ``kindstr``) whose distinct subformulas a tree counts
+TREE_OPERATORS = ("F", "G", "U", "X", "Not", "And", "Or")
+#: what a tree may split on (:func:`tree_features`)
+TREE_FEATURES = ("formula_subformulas", "formula_length", "horizon", *TREE_OPERATORS,
+                 *(f"{op}_per_subformula" for op in TREE_OPERATORS))
+#: ``auto``'s trees per base model: ``footstep-ltl auto-fit results/encoding-study.csv`` (its
+#: line ``trees = ``; at least 8 of the study's instances per leaf). A node is (feature,
+#: threshold, the tree where feature <= threshold, the tree where it is above), a leaf
+#: ("leaf", encoding). Measured (shifted geometric mean total time): on the study's instances
+#: 1.423 s against ``direct``'s 1.539 s and the virtual best's 1.321 s (0.54 of the gap);
+#: timed on runs they were not fitted on (other seeds, a later revision of SCIP's settings)
+#: 0.52 of the gap on the full model and 0.40 on the fixed heading; on 54 instances of other
+#: maps, horizons and patterns 0.978 times the single best; fitted without a family and timed
+#: on it, 1.035 times ``direct``
+TREES: dict[str, tuple] = {
+    "fixed": ("horizon", 13.0,
+              ("And_per_subformula", 0.22580645161290322, ("leaf", "direct-tight"), ("leaf", "direct")),
+              ("And_per_subformula", 0.3142857142857143, ("leaf", "direct-tight"), ("leaf", "direct"))),
+    "free": ("And_per_subformula", 0.2692307692307692,
+             ("formula_subformulas", 3.0, ("leaf", "product"), ("leaf", "direct-tight")),
+             ("F_per_subformula", 0.35294117647058826, ("leaf", "direct"), ("leaf", "product-relaxed"))),
+}
+#: a tree's choice when its leaf names a product encoding and Spot's translation does not
+#: finish within PROBE_SECONDS
+TREE_FALLBACK = "direct"
+
+
+def tree_features(text: str, horizon: int) -> dict:
+    """The features a tree reads (:data:`TREE_FEATURES`) of a formula and horizon N."""
+    counts, sz = fl.operator_counts(text), fl.size(text)
+    out = {**sz, "horizon": float(horizon)}
+    for op in TREE_OPERATORS:
+        out[op] = float(counts.get(op, 0))
+        out[f"{op}_per_subformula"] = out[op] / sz["formula_subformulas"]
+    return out
+
+
+def walk(tree, features: dict) -> tuple[str, str]:
+    """(encoding, the path taken, in words) of ``tree`` on ``features``."""
+    path = []
+    while tree[0] != "leaf":
+        f, thr, left, right = tree
+        below = features[f] <= thr
+        path.append(f"{f} {features[f]:.4g} {'<=' if below else '>'} {thr:.4g}")
+        tree = left if below else right
+    return tree[1], ", ".join(path) or "a tree of no split"
 
 
 def rule_for(heading: str) -> dict:
@@ -86,8 +138,14 @@ class AutoEncoding(Encoding):
     def encode(self, fm, formula, translate_time_limit=None, semantics="ltlf", **options) -> dict:
         subformulas = fl.size(str(formula))["formula_subformulas"]
         letters = fl.alphabet(fm.scenario.region_names, formula)
+        tree = TREES.get(fm.scenario.heading)
         rule = rule_for(fm.scenario.heading)
-        probe = rule["probe_seconds"]
+        if tree is not None:
+            leaf, reason = walk(tree, tree_features(str(formula), fm.scenario.horizon))
+            on_automaton = ENCODINGS[leaf].group == "automaton"
+            probe = PROBE_SECONDS if on_automaton else 0.0
+        else:
+            probe = rule["probe_seconds"]
         budget = probe if translate_time_limit is None else min(probe, translate_time_limit)
         sizes, probe_secs, probe_wall, cached = None, 0.0, 0.0, False
         try:
@@ -98,7 +156,12 @@ class AutoEncoding(Encoding):
                 cached = aut.info.get("cached", False)
         except TranslationTimeout:
             sizes, probe_secs, probe_wall, cached = None, budget, budget, False
-        choice, reason = choose(subformulas, sizes, **{**rule, "probe_seconds": budget})
+        if tree is None:
+            choice, reason = choose(subformulas, sizes, **{**rule, "probe_seconds": budget})
+        elif on_automaton and sizes is None:
+            choice, reason = TREE_FALLBACK, f"{reason}: {leaf}, but no automaton within {budget:g} s"
+        else:
+            choice, reason = leaf, f"{reason}: {leaf}"
         facts = ENCODINGS[choice]().encode(fm, formula, translate_time_limit=translate_time_limit,
                                            semantics=semantics, **options) or {}
         facts.update(auto_choice=choice, auto_reason=reason, translate_seconds=probe_secs,

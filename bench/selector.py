@@ -30,7 +30,7 @@ import pandas as pd
 
 from ..errors import InputError
 
-from ..automata.selector import PROBE_SECONDS, choose
+from ..automata.selector import PROBE_SECONDS, TREE_FALLBACK, TREE_FEATURES, TREES, choose, tree_features
 from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
 from .study import CASE, automaton_encodings, product_translation, with_total_time
 
@@ -339,52 +339,35 @@ def render(res: dict) -> str:
         f"parameters {res['params']}; choices {res['choices']}"])
 
 
-# --- a richer rule class, to measure what a rule fitted in sample is worth ------------------
-
-#: the formula's features a tree may split on (known before any solve: the formula's size,
-#: operator counts from :func:`footstep_ltl.formula.operator_counts`, the horizon, and the
-#: counts per distinct subformula)
-TREE_OPERATORS = ("F", "G", "U", "X", "Not", "And", "Or")
-
+# --- trees over the formula's syntax (auto's rule class) --------------------------------
 
 def syntax_features(df: pd.DataFrame, m: pd.DataFrame) -> pd.DataFrame:
-    """``m`` with the formula's features of :data:`TREE_OPERATORS` (each also per distinct
-    subformula), ``formula_length`` and ``horizon`` joined per case."""
-    from ..formula import operator_counts, size
+    """``m`` with :func:`footstep_ltl.automata.selector.tree_features` of each case's formula and
+    horizon joined (what ``auto`` reads when it runs)."""
     first = df.drop_duplicates("case").set_index("case")
-    out = m.copy()
-    text = first["formula"].reindex(out.index)
-    parsed = []
+    text = first["formula"].reindex(m.index)
+    horizon = pd.to_numeric(first["horizon"].reindex(m.index), errors="coerce")
+    rows = []
     for case, t in text.items():
         try:
-            parsed.append(operator_counts(t) if isinstance(t, str) else None)
+            rows.append(tree_features(t, horizon[case]) if isinstance(t, str) else None)
         except (SyntaxError, RuntimeError, TypeError, ValueError):
-            parsed.append(None)
-        if not parsed[-1]:
+            rows.append(None)
+        if not rows[-1]:
             raise InputError(f"case {case}: formula {t!r} is not a formula Spot parses")
-    counts = pd.DataFrame(parsed, index=out.index)
-    sub = out["formula_subformulas"].astype(float)
-    for op in TREE_OPERATORS:
-        out[op] = counts[op].fillna(0.0) if op in counts else 0.0
-        out[f"{op}_per_subformula"] = out[op] / sub
-    out["formula_length"] = [size(t)["formula_length"] for t in text]
-    out["horizon"] = pd.to_numeric(first["horizon"].reindex(out.index), errors="coerce")
-    return out
-
-
-#: the columns a tree splits on (:func:`syntax_features`)
-TREE_FEATURES = ("formula_subformulas", "formula_length", "horizon", *TREE_OPERATORS,
-                 *(f"{op}_per_subformula" for op in TREE_OPERATORS))
+    feats = pd.DataFrame(rows, index=m.index)
+    return m.drop(columns=[c for c in TREE_FEATURES if c in m.columns]).join(feats[list(TREE_FEATURES)])
 
 
 def tree_fit(m: pd.DataFrame, depth: int = 2, min_leaf: int = 8):
     """The tree of at most ``depth`` splits (feature <= threshold) over :data:`TREE_FEATURES`,
-    each leaf one encoding, with the least sum of log(time + shift) over ``m``'s instances and
+    each leaf one encoding, with the least sum of log(time + shift) (:func:`leaf_times`: as
+    ``auto`` runs it) over ``m``'s instances and
     at least ``min_leaf`` instances per leaf: ("leaf", encoding) or (feature, threshold, left,
     right). Exhaustive over the thresholds the instances take."""
     encs, feats = _encs(m), list(TREE_FEATURES)
     X = m[feats].to_numpy(float)
-    T = np.log(m[encs].to_numpy(float) + TIME_SHIFT)
+    T = np.log(np.column_stack([leaf_times(m, e).to_numpy(float) for e in encs]) + TIME_SHIFT)
 
     def grow(idx, d):
         tot = T[idx].sum(axis=0)
@@ -410,10 +393,21 @@ def tree_fit(m: pd.DataFrame, depth: int = 2, min_leaf: int = 8):
     return grow(np.arange(len(m)), depth)[1]
 
 
+def leaf_times(m: pd.DataFrame, encoding: str) -> pd.Series:
+    """Per instance, the time of a tree's leaf naming ``encoding`` as ``auto`` runs it: a product
+    encoding whose translation took longer than ``PROBE_SECONDS`` (or never finished) costs the
+    probe plus :data:`TREE_FALLBACK`'s time."""
+    t = m[encoding].astype(float)
+    if encoding in set(automaton_encodings()):
+        late = m["automaton_states"].isna() | (pd.to_numeric(m["translate"], errors="coerce") > PROBE_SECONDS)
+        t = t.where(~late, PROBE_SECONDS + m[TREE_FALLBACK].astype(float))
+    return t
+
+
 def tree_times(tree, m: pd.DataFrame) -> pd.Series:
-    """Per instance, the time of the encoding ``tree`` chooses."""
+    """Per instance, the time of the encoding ``tree`` chooses (:func:`leaf_times`)."""
     if tree[0] == "leaf":
-        return m[tree[1]].astype(float)
+        return leaf_times(m, tree[1])
     f, thr, left, right = tree
     go = m[f] <= thr
     return pd.concat([tree_times(left, m[go]), tree_times(right, m[~go])]).reindex(m.index)
@@ -441,9 +435,18 @@ def tree_measure(df: pd.DataFrame, m: pd.DataFrame, depth: int = 2, min_leaf: in
         t = shifted_geomean(pd.concat(parts), TIME_SHIFT)
         return t, ((sgm[sbs] - t) / gap if gap > 0 else math.nan)
     (t_in, c_in), (t_held, c_held) = closed(inside), closed(held)
+    # auto's own trees on this table, where the table ran every encoding they can choose
+    shipped = [tree_times(TREES[h], g) for h, g in m.groupby("heading")
+               if h in TREES and _leaves(TREES[h]) | {TREE_FALLBACK} <= set(m.columns)]
+    t_auto, c_auto = closed(shipped) if sum(map(len, shipped)) == len(m) else (math.nan, math.nan)
     return {"depth": depth, "min_leaf": min_leaf, "trees": trees, "sbs": sbs, "sbs_time": sgm[sbs],
             "vbs_time": vbs, "in_sample_time": t_in, "in_sample_closed": c_in,
-            "held_out_time": t_held, "held_out_closed": c_held}
+            "held_out_time": t_held, "held_out_closed": c_held, "auto_time": t_auto, "auto_closed": c_auto}
+
+
+def _leaves(tree) -> set:
+    """The encodings a tree's leaves name."""
+    return {tree[1]} if tree[0] == "leaf" else _leaves(tree[2]) | _leaves(tree[3])
 
 
 def render_trees(res: dict) -> str:
@@ -454,4 +457,7 @@ def render_trees(res: dict) -> str:
     return (f"[trees of depth {res['depth']} over the formula's syntax, >= {res['min_leaf']} instances per leaf] "
             f"SBS {res['sbs']} {res['sbs_time']:.3f}, VBS {res['vbs_time']:.3f}; in sample "
             f"{res['in_sample_time']:.3f}: {_closes(res['in_sample_closed'])}; {held}\n"
-            f"trees = {res['trees']}")
+            f"trees = {res['trees']}"
+            + ("" if math.isnan(res.get("auto_time", math.nan)) else
+               f"\n[auto's trees (TREES), as shipped] {res['auto_time']:.3f} ({res['auto_time'] / res['sbs_time']:.3f}"
+               f" x SBS): {_closes(res['auto_closed'])}"))

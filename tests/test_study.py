@@ -14,6 +14,8 @@ from footstep_ltl.automata import selector as auto
 from footstep_ltl.bench import selector, study
 from footstep_ltl.bench.stats import shifted_geomean
 
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+
 
 def _row(case, enc, t, seed=0, status="optimal", states=None, subformulas=5, translate=0.0):
     return {"case": case, "encoding": enc, "status": status, "solve_seconds": t, "build_seconds": 0.0,
@@ -93,6 +95,7 @@ def test_auto_builds_the_encoding_it_chose_and_says_why(monkeypatch):
     translates, reads the automaton's size and builds the encoding it names."""
     assert "auto" in api.ENCODINGS and "auto" not in api.default_encodings()
     monkeypatch.setattr(auto, "RULES", {})
+    monkeypatch.setattr(auto, "TREES", {})  # the threshold rule, not the trees
     sc = load("paper-until").with_(horizon=6)
     rows = {e: api.solve(sc, e, relaxation=False) for e in ("auto", "product-relaxed", "direct-tight")}
     r = rows["auto"]
@@ -111,6 +114,7 @@ def test_auto_falls_back_when_the_automaton_takes_longer_than_its_probe(monkeypa
     tr = importlib.import_module("footstep_ltl.automata.translate")
     monkeypatch.setattr(auto, "PROBE_SECONDS", 0.05)
     monkeypatch.setattr(auto, "RULES", {})
+    monkeypatch.setattr(auto, "TREES", {})  # the threshold rule, not the trees
     monkeypatch.setattr(tr, "_CACHE", {})
     # a formula whose minimal DFA takes Spot seconds (the catalogue's strict ordered visit, 5 stones)
     from footstep_ltl.bench.generators.families import lanes, locations
@@ -122,6 +126,54 @@ def test_auto_falls_back_when_the_automaton_takes_longer_than_its_probe(monkeypa
     assert inst.facts["auto_choice"] == auto.FALLBACK
     assert inst.facts["auto_reason"] == "no automaton within 0.05 s"
     assert inst.facts["translate_seconds"] == pytest.approx(0.05)
+    # a tree's product leaf falls back the same way
+    monkeypatch.setattr(auto, "TREES", {"free": ("leaf", "product-relaxed"), "fixed": ("leaf", "product-relaxed")})
+    monkeypatch.setattr(tr, "_CACHE", {})
+    inst = api.build(sc, "auto")
+    assert inst.facts["auto_choice"] == auto.TREE_FALLBACK == "direct"
+    assert inst.facts["auto_reason"] == "a tree of no split: product-relaxed, but no automaton within 0.05 s"
+
+
+def test_auto_walks_its_tree_and_builds_the_leafs_encoding(monkeypatch):
+    """A tree of one split on the horizon: N = 6 takes the product leaf (Spot translates
+    within the probe), N = 7 the other; the model is the chosen encoding's, and the row says
+    the path."""
+    monkeypatch.setattr(auto, "TREES", {"free": ("horizon", 6.0, ("leaf", "product-relaxed"),
+                                                 ("leaf", "direct-tight"))})
+    for n, enc, why in ((6, "product-relaxed", "horizon 6 <= 6: product-relaxed"),
+                        (7, "direct-tight", "horizon 7 > 6: direct-tight")):
+        sc = load("paper-until").with_(horizon=n)
+        got, want = api.build(sc, "auto"), api.build(sc, enc)
+        assert (got.facts["auto_choice"], got.facts["auto_reason"]) == (enc, why)
+        assert (got.model.n_vars, len(got.model.rows)) == (want.model.n_vars, len(want.model.rows))
+    feats = auto.tree_features('F "R1" & F "R2"', 9)
+    assert set(feats) == set(auto.TREE_FEATURES) and feats["F"] == 2 and feats["And"] == 1
+    assert feats["F_per_subformula"] == pytest.approx(2 / feats["formula_subformulas"])
+
+
+@pytest.mark.fast
+def test_a_product_leaf_whose_translation_outlasts_the_probe_costs_the_probe_and_the_fallback():
+    m = pd.DataFrame({"direct": [3.0, 3.0], "product-relaxed": [1.0, 1.0], "automaton_states": [4.0, None],
+                      "translate": [0.5, 60.0]}, index=["quick", "never"])
+    t = selector.leaf_times(m, "product-relaxed")
+    assert t["quick"] == 1.0 and t["never"] == pytest.approx(auto.PROBE_SECONDS + 3.0)
+    assert list(selector.leaf_times(m, "direct")) == [3.0, 3.0]
+
+
+def test_the_shipped_trees_are_the_ones_auto_fit_finds_on_the_study():
+    """auto's TREES are what ``auto-fit results/encoding-study.csv`` fits (the saved table),
+    so that the numbers quoted beside them are the trees' own."""
+    from footstep_ltl.bench.table import read_checked
+    df = read_checked(RESULTS / "encoding-study.csv")
+    res = selector.tree_measure(df, selector.matrix(df, selector.candidates(df)))
+    assert res["trees"] == auto.TREES
+    assert res["in_sample_closed"] == pytest.approx(0.52, abs=0.005)
+    assert res["auto_closed"] == pytest.approx(res["in_sample_closed"])
+    assert "[auto's trees (TREES), as shipped] 1.426 (0.926 x SBS): closes 0.52 of the gap" in selector.render_trees(res)
+    # a table without an encoding the trees can choose does not time them
+    two = df[df["encoding"].isin(["direct", "direct-tight"])]
+    res = selector.tree_measure(two, selector.matrix(two, ("direct", "direct-tight")))
+    assert math.isnan(res["auto_time"]) and "as shipped" not in selector.render_trees(res)
 
 
 def test_study_figures_are_drawn_from_a_table(tmp_path):  # 8 s of matplotlib: the full suite
@@ -341,18 +393,21 @@ def test_a_translation_reused_from_another_case_is_charged_what_it_cost():
     assert study.product_translation(other)["visit-k4-infeasible-fixed-N8"] == 0.0
 
 
-def test_the_shipped_rule_builds_direct_without_translating():
-    """The study's rule for both base models: ``direct``, no probe (no translation time, no
-    automaton in the row)."""
+def test_the_shipped_trees_build_what_they_walk_to():
+    """auto under the study's trees, on both base models: the row's choice is the leaf the tree
+    reaches on the formula's features, the reason the path, and the model the chosen
+    encoding's; no automaton is translated unless the leaf needs one."""
     sc = load("paper-until").with_(horizon=6)
     for heading in ("free", "fixed"):
-        inst = api.build(sc.with_(heading=heading), "auto")
-        assert inst.facts["auto_choice"] == "direct", heading
-        assert inst.facts["auto_reason"] == "the rule picks direct without translating"
-        assert inst.facts["translate_seconds"] == 0.0 and "automaton_states" not in inst.facts
-        direct = api.build(sc.with_(heading=heading), "direct")
-        assert inst.facts["encoding_constraints"] == direct.facts["encoding_constraints"]
-        assert (inst.model.n_vars, len(inst.model.rows)) == (direct.model.n_vars, len(direct.model.rows))
+        s2 = sc.with_(heading=heading)
+        leaf, path = auto.walk(auto.TREES[heading], auto.tree_features(s2.formula, s2.horizon))
+        inst = api.build(s2, "auto")
+        assert inst.facts["auto_choice"] == leaf and inst.facts["auto_reason"] == f"{path}: {leaf}", heading
+        if api.ENCODINGS[leaf].group != "automaton":
+            assert inst.facts["translate_seconds"] == 0.0 and "automaton_states" not in inst.facts
+        chosen = api.build(s2, leaf)
+        assert inst.facts["encoding_constraints"] == chosen.facts["encoding_constraints"]
+        assert (inst.model.n_vars, len(inst.model.rows)) == (chosen.model.n_vars, len(chosen.model.rows))
 
 
 @pytest.mark.fast
