@@ -63,12 +63,13 @@ TREE_FEATURES = ("formula_subformulas", "formula_length", "horizon", *TREE_OPERA
 #: ``auto``'s trees per base model: ``footstep-ltl auto-fit results/encoding-study.csv`` (its
 #: line ``trees = ``; at least 8 of the study's instances per leaf). A node is (feature,
 #: threshold, the tree where feature <= threshold, the tree where it is above), a leaf
-#: ("leaf", encoding). Measured (shifted geometric mean total time): on the study's instances
-#: 1.423 s against ``direct``'s 1.539 s and the virtual best's 1.321 s (0.54 of the gap);
-#: timed on runs they were not fitted on (other seeds, a later revision of SCIP's settings)
-#: 0.52 of the gap on the full model and 0.40 on the fixed heading; on 54 instances of other
-#: maps, horizons and patterns 0.978 times the single best; fitted without a family and timed
-#: on it, 1.035 times ``direct``
+#: ("leaf", encoding). Measured (shifted geometric mean total time; a product leaf charged as
+#: auto runs it): on the study's instances 1.426 s against ``direct``'s 1.539 s and the virtual
+#: best's 1.321 s (0.52 of the gap); timed on runs they were not fitted on (other seeds, SCIP's
+#: settings r2: suites encoding-seeds and encoding-binary) 0.50 of the gap on the full model
+#: and 0.40 of direct/direct-tight's on the fixed heading; on auto-holdout's 54 instances of
+#: other maps, horizons and patterns 0.988 times the single best; fitted without a family and
+#: timed on it, 0.994 times ``direct``
 TREES: dict[str, tuple] = {
     "fixed": ("horizon", 13.0,
               ("And_per_subformula", 0.22580645161290322, ("leaf", "direct-tight"), ("leaf", "direct")),
