@@ -68,8 +68,9 @@ TREE_FEATURES = ("formula_subformulas", "formula_length", "horizon", *TREE_OPERA
 #: best's 1.321 s (0.52 of the gap); timed on runs they were not fitted on (other seeds, SCIP's
 #: settings r2: suites encoding-seeds and encoding-binary) 0.50 of the gap on the full model
 #: and 0.40 of direct/direct-tight's on the fixed heading; on auto-holdout's 54 instances of
-#: other maps, horizons and patterns 0.988 times the single best; fitted without a family and
-#: timed on it, 0.994 times ``direct``
+#: other maps, horizons and patterns, run beside the four encodings, 1.012 times the single
+#: best (direct-tight) and 0.913 times ``direct``; fitted without a family and timed on it,
+#: 0.994 times ``direct``
 TREES: dict[str, tuple] = {
     "fixed": ("horizon", 13.0,
               ("And_per_subformula", 0.22580645161290322, ("leaf", "direct-tight"), ("leaf", "direct")),
