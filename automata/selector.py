@@ -138,12 +138,12 @@ class AutoEncoding(Encoding):
     default = False
 
     def encode(self, fm, formula, translate_time_limit=None, semantics="ltlf", **options) -> dict:
-        subformulas = fl.size(str(formula))["formula_subformulas"]
+        features = tree_features(str(formula), fm.scenario.horizon)
         letters = fl.alphabet(fm.scenario.region_names, formula)
         tree = TREES.get(fm.scenario.heading)
         rule = rule_for(fm.scenario.heading)
         if tree is not None:
-            leaf, reason = walk(tree, tree_features(str(formula), fm.scenario.horizon))
+            leaf, reason = walk(tree, features)
             on_automaton = ENCODINGS[leaf].group == "automaton"
             probe = PROBE_SECONDS if on_automaton else 0.0
         else:
@@ -159,7 +159,7 @@ class AutoEncoding(Encoding):
         except TranslationTimeout:
             sizes, probe_secs, probe_wall, cached = None, budget, budget, False
         if tree is None:
-            choice, reason = choose(subformulas, sizes, **{**rule, "probe_seconds": budget})
+            choice, reason = choose(features["formula_subformulas"], sizes, **{**rule, "probe_seconds": budget})
         elif on_automaton and sizes is None:
             choice, reason = TREE_FALLBACK, f"{reason}: {leaf}, but no automaton within {budget:g} s"
         else:

@@ -121,6 +121,11 @@ def headings(d: pd.DataFrame) -> pd.Series:
     return col.fillna(named).fillna("free").groupby(d["case"]).first()
 
 
+def _translated_within(m: pd.DataFrame, seconds: float) -> pd.Series:
+    """Per instance of :func:`matrix`, whether Spot's translation finished within ``seconds``."""
+    return m["automaton_states"].notna() & (pd.to_numeric(m["translate"], errors="coerce") <= seconds)
+
+
 def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
     """(time, choice) per instance of the rule with ``params`` (those of ``choose``): the rule
     of :func:`footstep_ltl.automata.selector.choose`, evaluated on all instances at once (the
@@ -129,7 +134,7 @@ def rule_times(m: pd.DataFrame, **params) -> tuple[pd.Series, pd.Series]:
     p = {"probe_seconds": PROBE_SECONDS, **params}
     probe = float(p["probe_seconds"])
     trans = pd.to_numeric(m["translate"], errors="coerce")
-    finished = m["automaton_states"].notna() & (trans <= probe) & (probe > 0)
+    finished = _translated_within(m, probe) & (probe > 0)
     size = pd.to_numeric(m["automaton_" + p.get("feature", "states")], errors="coerce")
     small = finished & (size <= p.get("per_subformula", 1.0) * m["formula_subformulas"])
     auto_choice, fallback = p.get("automaton_choice", "product-relaxed"), p.get("fallback", "direct-tight")
@@ -399,8 +404,7 @@ def leaf_times(m: pd.DataFrame, encoding: str) -> pd.Series:
     probe plus :data:`TREE_FALLBACK`'s time."""
     t = m[encoding].astype(float)
     if encoding in set(automaton_encodings()):
-        late = m["automaton_states"].isna() | (pd.to_numeric(m["translate"], errors="coerce") > PROBE_SECONDS)
-        t = t.where(~late, PROBE_SECONDS + m[TREE_FALLBACK].astype(float))
+        t = t.where(_translated_within(m, PROBE_SECONDS), PROBE_SECONDS + m[TREE_FALLBACK].astype(float))
     return t
 
 
