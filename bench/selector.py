@@ -75,6 +75,73 @@ def _runs_on(m: pd.DataFrame, params: dict) -> bool:
                                                 or params["automaton_choice"] in m.columns)
 
 
+def one_formulation(df: pd.DataFrame, where: str = "table") -> pd.DataFrame:
+    """Each encoding's rows in one footstep formulation: the default one where an encoding ran
+    in several (a study that adds levers, such as ``encoding-field``'s ``direct+hull``, would
+    otherwise pool two models under one encoding); several others and no default: InputError."""
+    from ..encodings.footstep import DEFAULT_FORMULATION
+    if "formulation" not in df.columns:
+        return df
+    keep = pd.Series(True, index=df.index)
+    for enc, g in df.groupby("encoding"):
+        forms = set(g["formulation"])
+        if len(forms) < 2:
+            continue
+        if DEFAULT_FORMULATION not in forms:
+            raise InputError(f"{where}: encoding {enc} ran in several formulations ({', '.join(sorted(forms))}) "
+                             f"and none is the default {DEFAULT_FORMULATION}")
+        keep &= ~((df["encoding"] == enc) & (df["formulation"] != DEFAULT_FORMULATION))
+    return df[keep]
+
+
+def joined(tables: list[tuple[str, pd.DataFrame]]) -> tuple[pd.DataFrame, list[dict]]:
+    """Several tables of the same instances as one (``auto-fit A B``): each encoding's rows
+    from the first table that ran it, in one formulation (:func:`one_formulation`), on the
+    (instance, solver seed) pairs every encoding ran; an instance is the same only when its
+    ``instance_digest`` is (a case name of another scenario: InputError). Beside it the drift of
+    every encoding that two tables ran: its shifted geometric mean total time on their common
+    runs, later table over first, which says how far times of different runs compare."""
+    frames = []
+    for name, df in tables:
+        d = one_formulation(df[df["encoding"].isin(_registered(df["encoding"]))], name).copy()
+        seeds = d["solver_seed"] if "solver_seed" in d.columns else pd.Series(0, index=d.index)
+        d["solver_seed"] = pd.to_numeric(seeds, errors="coerce").fillna(0).astype(int)
+        frames.append((name, d))
+    timed = {name: totals(d, _registered(d["encoding"])).set_index(["encoding", "case", "solver_seed"])["total"]
+             for name, d in frames}
+    first: dict[str, str] = {}
+    parts, drift = [], []
+    digests: dict[str, tuple[str, str]] = {}
+    for name, d in frames:
+        if "instance_digest" in d.columns:
+            for case, dig in d.drop_duplicates("case").set_index("case")["instance_digest"].items():
+                seen = digests.setdefault(case, (dig, name))
+                if seen[0] != dig:
+                    raise InputError(f"{name}: case {case} is another instance than in {seen[1]} "
+                                     "(its instance_digest differs)")
+        for enc, g in d.groupby("encoding", sort=False):
+            if enc not in first:
+                first[enc] = name
+                parts.append(g)
+                continue
+            a, b = timed[first[enc]].xs(enc), timed[name].xs(enc)
+            common = a.index.intersection(b.index)
+            if len(common):
+                drift.append({"encoding": enc, "first": first[enc], "later": name, "runs": len(common),
+                              "ratio": shifted_geomean(b[common], TIME_SHIFT) / shifted_geomean(a[common], TIME_SHIFT)})
+    d = pd.concat(parts, ignore_index=True)
+    ran = d.groupby(["case", "solver_seed"])["encoding"].nunique()
+    full = ran[ran == d["encoding"].nunique()].index
+    d = d.set_index(["case", "solver_seed"]).loc[lambda x: x.index.isin(full)].reset_index()
+    return d, drift
+
+
+def render_drift(drift: list[dict]) -> str:
+    """:func:`joined`'s drift, one line per encoding that two tables ran."""
+    return "\n".join(f"[drift] {r['encoding']}: {r['later']} / {r['first']} = {r['ratio']:.3f} "
+                     f"(shifted geometric mean total time over {r['runs']} common runs)" for r in drift)
+
+
 def totals(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
     """The rows of ``encodings``, read as numbers (a table read as text, by read_checked, or
     as numbers), ``solve_seconds`` made the total time (:func:`with_total_time`) and ``total``

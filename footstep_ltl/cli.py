@@ -550,21 +550,32 @@ def cmd_reach(args) -> int:
 
 
 def cmd_auto_fit(args) -> int:
-    from .bench.selector import (GRID, candidates, fit_by_model, held_out_families, matrix, measured_auto,
-                                 render_models, render_trees, reproducible, tree_measure)
+    from .bench.selector import (GRID, candidates, fit_by_model, held_out_families, joined, matrix, measured_auto,
+                                 one_formulation, render_drift, render_models, render_trees, reproducible,
+                                 tree_measure)
     from .bench.table import read_checked
-    df = read_checked(args.table)
-    missing = [c for c in ("formula_subformulas", "automaton_states") if c not in df.columns]
-    if missing:
-        raise InputError(f"{args.table}: no column {', '.join(missing)} (the rule reads the formula's and the "
-                         "automaton's sizes, which tables of older versions do not record)")
+    tables = []
+    for path in args.table:
+        df = read_checked(path)
+        missing = [c for c in ("formula_subformulas", "automaton_states") if c not in df.columns]
+        if missing:
+            raise InputError(f"{path}: no column {', '.join(missing)} (the rule reads the formula's and the "
+                             "automaton's sizes, which tables of older versions do not record)")
+        tables.append((path, df))
+    where = " + ".join(args.table)
+    if len(tables) > 1:
+        df, drift = joined(tables)
+    else:
+        df, drift = one_formulation(tables[0][1], where), []
     encs = candidates(df)
     if not set(encs) & set(GRID["fallback"]):
-        raise InputError(f"{args.table}: no rows of {', '.join(GRID['fallback'])} (the rule's fallback "
+        raise InputError(f"{where}: no rows of {', '.join(GRID['fallback'])} (the rule's fallback "
                          "is one of them)")
     m = matrix(df, encs)
     if not len(m):
-        raise InputError(f"{args.table}: no instance that every encoding ran")
+        raise InputError(f"{where}: no instance that every encoding ran")
+    if drift:
+        print(render_drift(drift))
     # a richer rule class, fitted in sample and held out (first: a bad formula cell fails early)
     trees = tree_measure(df, m) if {"formula", "horizon"} <= set(df.columns) else None
     res = fit_by_model(m)
@@ -825,7 +836,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     af = sub.add_parser("auto-fit", help="the auto encoding's rule fitted on a saved table (single best, "
                         "virtual best, the gap the rule closes); no solver needed")
-    af.add_argument("table")
+    af.add_argument("table", nargs="+", help="a saved table; several tables of the same instances are joined, "
+                    "each encoding's runs taken from the first table that ran it (the drift of an encoding two "
+                    "tables ran is printed)")
     af.set_defaults(func=cmd_auto_fit)
 
     fd = sub.add_parser("field", help="the field's claims (LNF, hull, log) tested on a saved table (no solver needed)")

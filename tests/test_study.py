@@ -523,3 +523,44 @@ def test_auto_fit_names_a_formula_cell_spot_cannot_parse_before_printing_anythin
         assert main(["auto-fit", str(table)]) == 2
         out, err = capsys.readouterr()
         assert out == "" and err.count("\n") == 1 and "visit-k1-feasible-fixed-N6" in err
+
+
+@pytest.mark.fast
+def test_auto_fit_joins_tables_of_the_same_instances_and_prints_the_drift(tmp_path, capsys):
+    """``auto-fit A B``: each encoding from the first table that ran it (B's direct rows, slower
+    than A's, only move the drift line), a lever's rows in B (direct+hull) not pooled with
+    direct's, only (instance, seed) pairs every encoding ran; a case that is another instance in
+    B (its digest differs) is refused in one line."""
+    from footstep_ltl.cli import main
+    from footstep_ltl.encodings.footstep import DEFAULT_FORMULATION
+    a, b = [], []
+    for i, case in enumerate(("c1", "c2", "c3")):
+        a += [_row(case, "direct", 1.0 + i), _row(case, "product", 3.0, states=4)]
+        b += [_row(case, "direct", 2.0 * (1.0 + i) + 1.0), _row(case, "lnf", 0.5)]
+        b.append({**_row(case, "direct", 100.0), "formulation": DEFAULT_FORMULATION + "+hull"})
+    for r in a + b:
+        r["formulation"] = r["formulation"] if r["formulation"] != "tight" else DEFAULT_FORMULATION
+        r["instance_digest"] = "d-" + r["case"]
+    b = [r for r in b if not (r["case"] == "c3" and r["encoding"] == "lnf")]  # c3: lnf never ran
+    ta, tb = tmp_path / "a.csv", tmp_path / "b.csv"
+    pd.DataFrame(a).to_csv(ta, index=False)
+    pd.DataFrame(b).to_csv(tb, index=False)
+    df, drift = selector.joined([("a", pd.DataFrame(a)), ("b", pd.DataFrame(b))])
+    assert sorted(set(df["case"])) == ["c1", "c2"] and set(df["encoding"]) == {"direct", "product", "lnf"}
+    assert sorted(df[df["encoding"] == "direct"]["solve_seconds"]) == [1.0, 2.0]  # A's, not B's or the hull's
+    g = shifted_geomean([2.0, 3.0, 4.0], 0.0)  # A's times + 1 s; B's are twice that, less the shift
+    assert len(drift) == 1 and drift[0]["encoding"] == "direct" and drift[0]["runs"] == 3
+    assert drift[0]["ratio"] == pytest.approx((2 * g - 1) / (g - 1))
+    assert main(["auto-fit", str(ta), str(tb)]) == 0
+    out = capsys.readouterr().out
+    assert f"[drift] direct: {tb} / {ta} = {(2 * g - 1) / (g - 1):.3f}" in out and "2 instances" in out and "lnf 0.500" in out
+    other = tmp_path / "other.csv"
+    pd.DataFrame([{**r, "instance_digest": "x"} for r in b]).to_csv(other, index=False)
+    assert main(["auto-fit", str(ta), str(other)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "case c1 is another instance" in err
+    # one table whose direct rows ran in two formulations, neither the default: refused
+    two = tmp_path / "two.csv"
+    pd.DataFrame([_row("c1", "direct", 1.0), {**_row("c1", "direct", 2.0), "formulation": "paper"}]).to_csv(two, index=False)
+    assert main(["auto-fit", str(two)]) == 2
+    assert "ran in several formulations" in capsys.readouterr().err
