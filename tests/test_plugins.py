@@ -1,5 +1,6 @@
 """A variant is one file: an encoding, a backend, a lever and a suite generator dropped into
-a copy of the installed package are picked up by every command, with no other file changed."""
+a copy of the installed package are picked up by every command and by the registry-driven
+tests (operators, agreement, model fingerprints), with no other file changed."""
 import importlib
 import json
 import os
@@ -17,6 +18,7 @@ from footstep_ltl.registry import Registry
 from footstep_ltl.solvers import Status
 
 QUAD = Path(__file__).parent / "data" / "quad.toml"
+TESTS = Path(__file__).parent
 #: the harness's commands run on the fixed-heading map; the new lever (on the sin rows) on QUAD
 QUAD_FIXED = Path(__file__).parent / "data" / "quad-fixed.toml"
 
@@ -121,6 +123,22 @@ res = {{
     "figures": run("figures", "plug.csv", "--out", "fig"),
     "rows": [build(sc, f).model.constraints for f in ("tight", "tight+again")],
 }}
+
+# the registry-driven test modules, imported against this package: their encoding lists hold the
+# new encoding, and the operator test runs it (it raises where any encoding disagrees)
+import importlib.util
+def module(path):
+    spec = importlib.util.spec_from_file_location("probe_" + path.rsplit("/", 1)[1][:-3], path)
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+tests = {{name: module("{TESTS}/" + name + ".py")
+         for name in ("test_encodings", "test_agreement", "test_model_fingerprints")}}
+res["lists"] = {{"operators": list(tests["test_encodings"].ALL), "agreement": list(tests["test_agreement"].ALL),
+                "fingerprints": list(tests["test_model_fingerprints"].ENCODINGS)}}
+rows = tests["test_encodings"]._agree(load("{QUAD}").with_(heading="fixed"), "R1 U R2")
+tests["test_encodings"].test_encodings_agree_on_every_operator(load("{QUAD}"), "fixed", "GF R2")
+res["operator_rows"] = [r["encoding"] for r in rows]
 json.dump(res, open("result.json", "w"))
 '''
 
@@ -179,6 +197,10 @@ def test_one_new_file_per_variant_reaches_every_command(tmp_path):
     # cross: every default encoding, the new one included
     cross = read(tmp_path / "cross.csv")
     assert res["cross"]["code"] == 0 and "direct-tighter" in set(cross["encoding"]) and len(cross) == len(defaults) + 1  # + the reference row
+    # the operator, agreement and fingerprint tests read the registry: the new encoding is in
+    # their lists, and the operator test ran it (and it agreed)
+    assert all("direct-tighter" in names for names in res["lists"].values()), res["lists"]
+    assert res["operator_rows"] == res["lists"]["operators"] and "direct-tighter" in res["operator_rows"]
     # figures: drawn from the table, with the new encoding in the summary
     assert res["figures"]["code"] == 0
     assert "| quad | direct-tighter |" in (tmp_path / "fig" / "summary.md").read_text()
