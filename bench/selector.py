@@ -34,8 +34,9 @@ from ..automata.selector import PROBE_SECONDS, TREE_FALLBACK, TREE_FEATURES, TRE
 from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
 from .study import CASE, automaton_encodings, product_translation, with_total_time
 
-#: the encoding study's four encodings (a table's own are :func:`candidates`)
-ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
+#: the encoding study's four encodings (a table's own are :func:`candidates`; the registry's
+#: are ``footstep_ltl.encodings.base.ENCODINGS``)
+STUDY_ENCODINGS = ("direct", "direct-tight", "product", "product-relaxed")
 #: the grid of :func:`fit` (a choice the table did not run is skipped)
 GRID = {"probe_seconds": (0.0, 0.5, 1.0, 2.0, 5.0),
         "feature": ("states", "transitions"),
@@ -47,9 +48,9 @@ GRID = {"probe_seconds": (0.0, 0.5, 1.0, 2.0, 5.0),
 def _registered(names) -> tuple[str, ...]:
     """The registered encodings among ``names``, ``auto`` (which repeats one of them) aside, in
     the registry's order."""
-    from ..encodings.base import ENCODINGS as REGISTRY
+    from ..encodings.base import ENCODINGS
     names = set(names)
-    return tuple(e for e in REGISTRY if e in names and e != "auto")
+    return tuple(e for e in ENCODINGS if e in names and e != "auto")
 
 
 def candidates(df: pd.DataFrame) -> tuple[str, ...]:
@@ -142,7 +143,7 @@ def render_drift(drift: list[dict]) -> str:
                      f"(shifted geometric mean total time over {r['runs']} common runs)" for r in drift)
 
 
-def totals(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
+def totals(df: pd.DataFrame, encodings=STUDY_ENCODINGS) -> pd.DataFrame:
     """The rows of ``encodings``, read as numbers (a table read as text, by read_checked, or
     as numbers), ``solve_seconds`` made the total time (:func:`with_total_time`) and ``total``
     its PAR1 value."""
@@ -159,7 +160,7 @@ def totals(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
     return d
 
 
-def matrix(df: pd.DataFrame, encodings=ENCODINGS) -> pd.DataFrame:
+def matrix(df: pd.DataFrame, encodings=STUDY_ENCODINGS) -> pd.DataFrame:
     """One row per instance: each encoding's total time (shifted geometric mean over seeds),
     ``formula_subformulas``, ``automaton_states`` (NaN when Spot's translation did not finish)
     and ``translate`` (its time, or the time limit); only instances every encoding ran."""
@@ -251,7 +252,7 @@ def fit_by_model(m: pd.DataFrame, grid: dict = GRID) -> dict:
     return {"rules": res["params"], "fits": fits, **res}
 
 
-def reproducible(df: pd.DataFrame, encodings=ENCODINGS) -> dict | None:
+def reproducible(df: pd.DataFrame, encodings=STUDY_ENCODINGS) -> dict | None:
     """How much of the SBS-VBS gap is the instances' and how much the seeds' noise: on the
     instances run with several seeds, the encoding fastest on the other seeds, timed on the
     held-out one (every seed held out once), against the single best and the held-out seed's

@@ -24,6 +24,8 @@ from .model import Expr, sum_exprs
 
 #: name -> encoding class, in registration order (this package's modules, then ``automata``'s)
 ENCODINGS = Registry("encoding")
+#: the encoding ``solve`` and ``build`` use when none is named: the paper's direct encoding
+DEFAULT_ENCODING = "direct"
 
 
 class Encoding:

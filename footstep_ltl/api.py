@@ -10,6 +10,7 @@ from . import automata  # noqa: F401  (registers the product encodings)
 from . import formula as fl
 from . import solvers
 from .encodings import ENCODINGS
+from .encodings.base import DEFAULT_ENCODING
 from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, parse_formulation
 from .encodings.levers import LEVERS
 from .encodings.model import Expr, sum_exprs
@@ -114,7 +115,7 @@ def check_formulation(name: str) -> str:
     return name
 
 
-def build(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
+def build(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str = DEFAULT_FORMULATION,
           translate_time_limit: float | None = 60.0, semantics: str = "ltlf") -> Instance:
     """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
     check_encoding(encoding)
@@ -146,7 +147,7 @@ def size_row(inst: Instance) -> dict:
             **formula_size(str(inst.formula))}
 
 
-def solve(scenario: Scenario, encoding: str = "direct", formulation: str = DEFAULT_FORMULATION,
+def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str = DEFAULT_FORMULATION,
           solver: str = DEFAULT_SOLVER, time_limit: float | None = None,
           settings: dict | None = None, translate_time_limit: float | None = None,
           relaxation: bool = True, floor: bool = False, semantics: str = "ltlf",

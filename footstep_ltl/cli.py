@@ -79,7 +79,7 @@ def _instance_args(p, many_encodings=False, cross=False):
     if many_encodings:
         p.add_argument("--encodings", default=",".join(api.default_encodings()), help="comma-separated encodings")
     else:
-        p.add_argument("--encoding", default="direct", help=f"one of {api.ENCODINGS.choices()}")
+        p.add_argument("--encoding", default=api.DEFAULT_ENCODING, help=f"one of {api.ENCODINGS.choices()}")
     _formulation_arg(p)
     p.add_argument("--solver", default=DEFAULT_SOLVER, help=usages())
     p.add_argument("--time-limit", type=_positive("--time-limit"), default=None,

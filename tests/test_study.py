@@ -57,7 +57,7 @@ def test_the_rule_reads_the_automaton_against_the_formula():
 def test_single_best_virtual_best_and_the_gap_closed_are_computed_over_instances():
     # instance a: direct 1 s, products 9 s; instance b: direct 9 s, products 1 s (small automaton)
     rows = []
-    for enc in selector.ENCODINGS:
+    for enc in selector.STUDY_ENCODINGS:
         fast_on_a = enc.startswith("direct")
         rows.append(_row("a", enc, 1.0 if fast_on_a else 9.0, states=40, subformulas=5))
         rows.append(_row("b", enc, 9.0 if fast_on_a else 1.0, states=3, subformulas=5))
@@ -80,7 +80,7 @@ def test_single_best_virtual_best_and_the_gap_closed_are_computed_over_instances
 @pytest.mark.fast
 def test_a_probe_that_finds_no_automaton_costs_its_budget_and_falls_back():
     rows = []
-    for enc in selector.ENCODINGS:  # the translation took the whole limit: products time out
+    for enc in selector.STUDY_ENCODINGS:  # the translation took the whole limit: products time out
         st = "optimal" if enc.startswith("direct") else "time_limit"
         rows.append(_row("c", enc, 3.0 if st == "optimal" else 60.0, status=st, states=None,
                          translate=60.0 if not enc.startswith("direct") else 0.0))
@@ -182,7 +182,7 @@ def test_study_figures_are_drawn_from_a_table(tmp_path):  # 8 s of matplotlib: t
         for k in (1, 2, 3):
             for head in ("fixed", "free"):
                 case = f"{fam}-k{k}-feasible-{head}-N{5 + k}"
-                for j, enc in enumerate(selector.ENCODINGS):
+                for j, enc in enumerate(selector.STUDY_ENCODINGS):
                     for seed in (0, 1):
                         r = _row(case, enc, 0.5 * k * (j + 1) + 0.1 * seed, seed=seed,
                                  states=2 ** k if "product" in enc else None)
@@ -208,7 +208,7 @@ def test_study_figures_are_drawn_from_a_table(tmp_path):  # 8 s of matplotlib: t
 def test_auto_fit_reads_a_saved_table_and_refuses_what_is_not_one(tmp_path, capsys):
     from footstep_ltl.cli import main
     rows = []
-    for enc in selector.ENCODINGS:  # as the fit test above: each side wins one instance
+    for enc in selector.STUDY_ENCODINGS:  # as the fit test above: each side wins one instance
         fast_on_a = enc.startswith("direct")
         rows.append(_row("a", enc, 1.0 if fast_on_a else 9.0, states=40, subformulas=5))
         rows.append(_row("b", enc, 9.0 if fast_on_a else 17.0 if enc == "product" else 1.0, states=3,
@@ -233,7 +233,7 @@ def test_the_fastest_encoding_is_judged_on_the_instances_every_encoding_ran():
     """Where the products ran only the feasible instance (their translation exceeds the limit),
     the direct encodings' other instance does not enter the comparison."""
     rows = []
-    for enc in selector.ENCODINGS:
+    for enc in selector.STUDY_ENCODINGS:
         t = 5.0 if enc.startswith("direct") else 4.0
         rows.append(_row("visit-k8-feasible-fixed-N18", enc, t))
         if enc.startswith("direct"):  # an instance only the direct encodings ran: very slow
@@ -273,7 +273,7 @@ def test_each_model_gets_its_own_rule_and_a_rule_without_probe_costs_nothing():
     small. The combined rule is the virtual best."""
     rows = []
     for i in range(3):
-        for enc in selector.ENCODINGS:
+        for enc in selector.STUDY_ENCODINGS:
             d = enc.startswith("direct")
             rows.append(_row(f"visit-k{i + 1}-feasible-fixed-N9", enc, 1.0 if d else 3.0, states=40))
             rows.append(_row(f"visit-k{i + 1}-feasible-free-N9", enc, 4.0 if d else 1.0, states=3))
@@ -318,7 +318,7 @@ def test_the_reproducible_share_tells_seed_noise_from_instance_differences():
         rows = []
         for c in range(4):
             for seed in (0, 1):
-                for enc in selector.ENCODINGS:
+                for enc in selector.STUDY_ENCODINGS:
                     fast = enc.startswith("direct") == ((c % 2 == 0) if not noise else (seed == 0))
                     rows.append(_row(f"case{c}", enc, 1.0 if fast else 5.0, seed=seed))
         return pd.DataFrame(rows)
@@ -344,7 +344,7 @@ def test_the_reproducible_share_tells_seed_noise_from_instance_differences():
 def test_auto_as_run_is_measured_against_the_single_best_on_the_same_instances():
     rows = []
     for c, (fast, chose) in enumerate((("direct", "direct"), ("product", "direct"))):
-        for enc in selector.ENCODINGS:
+        for enc in selector.STUDY_ENCODINGS:
             rows.append(_row(f"case{c}", enc, 1.0 if enc == fast else 3.0))
         rows.append({**_row(f"case{c}", "auto", 1.0 if chose == fast else 3.0), "auto_choice": chose})
     df = pd.DataFrame(rows)
@@ -375,7 +375,7 @@ def test_a_translation_reused_from_another_case_is_charged_what_it_cost():
     the cases in that order."""
     rows = []
     for case, cached in (("visit-k4-feasible-fixed-N11", False), ("visit-k4-infeasible-fixed-N8", True)):
-        for enc in selector.ENCODINGS:
+        for enc in selector.STUDY_ENCODINGS:
             prod = not enc.startswith("direct")
             r = _row(case, enc, 1.0, states=17, subformulas=9, translate=8.0 if prod and not cached else 0.0)
             r.update(formula="F R1 & F R2", semantics="ltlf",
@@ -425,7 +425,7 @@ def test_a_rule_is_judged_on_the_families_it_was_not_fitted_on():
             for k, states in ((1, 3), (2, 40)):
                 small = states <= 5
                 prod_fast = (f % 2 == 0) if by_family else small
-                for enc in selector.ENCODINGS:
+                for enc in selector.STUDY_ENCODINGS:
                     fast = enc.startswith("direct") != prod_fast
                     rows.append(_row(f"{fam}-k{k}-feasible-fixed-N9", enc, 1.0 if fast else 5.0, states=states))
         return selector.matrix(pd.DataFrame(rows))
