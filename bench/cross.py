@@ -30,7 +30,7 @@ from ..solvers import DEFAULT_SOLVER, Status
 from ..inputs import read_text_input
 from .harness import _progress, _raise_if, ctrl_c_flag, execute, finished_futures, process_pool
 from .runs import Run
-from .table import CsvAppender, done_keys, key_rows, prepare, read
+from .table import appender, done_keys, key_rows, prepare, read
 
 #: randltl priorities: every LTL operator this project encodes (strong next comes from !X)
 PRIORITIES = {"ap": 3, "false": 1, "true": 1, "not": 1, "F": 1, "G": 1, "X": 1, "equiv": 1,
@@ -208,10 +208,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
                                                  else random_goal(scenario, goal_seed, i))) for i in index)]
     if out and fresh and str(out) != "/dev/null":
         prepare(out, resume, overwrite)
-    try:  # before any run: a folder that cannot be made is bad input, not a crash
-        table = CsvAppender(out) if out else None
-    except OSError as exc:
-        raise InputError(f"{out}: cannot write the table there ({exc.strerror or exc})", "out") from None
+    table = appender(out) if out else None  # before any run
     have = done_keys(out) if (out and resume) else set()
     old = _old_rows(out) if have else {}
     state = _state()

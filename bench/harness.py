@@ -32,7 +32,7 @@ from .generators import GENERATORS
 from .generators.base import as_list
 from . import schema
 from .runs import Run
-from .table import CsvAppender, done_keys, drop_status, machine, now, repair
+from .table import appender, done_keys, drop_status, machine, now
 
 #: the dialect of a suite's ``settings``: SCIP parameter names; they reach every backend that
 #: accepts this dialect, and no other
@@ -523,15 +523,14 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
     ran them); returns the rows of this call. With ``resume`` the runs already in the table
     are skipped, and those that failed for the machine's sake (infra_error) run again, their
     old rows dropped."""
+    table = appender(out)  # before any run: an --out that cannot be written is bad input
     if resume:
-        repair(out)
         drop_status(out, Status.INFRA_ERROR)
         have = done_keys(out)
         runs = [r for r in runs if r.key() not in have]
     local_portfolios(runs, cluster, jobs)
     for r in runs:
         r.jobs = jobs if cluster is None else f"dask:{cluster}"
-    table = CsvAppender(out)
     rows = []
     bar = _progress(len(runs), quiet)
 

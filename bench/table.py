@@ -55,6 +55,16 @@ def _cell(v):
     return v
 
 
+def appender(out: str | Path) -> "CsvAppender":
+    """A :class:`CsvAppender` on ``out``, made before any run by both executors: a folder that
+    cannot be made, or a file that cannot be read, is bad input (``--out``), not a crash."""
+    from ..errors import InputError
+    try:
+        return CsvAppender(out)
+    except OSError as exc:
+        raise InputError(f"{out}: cannot write the table there ({exc.strerror or exc})", "out") from None
+
+
 class CsvAppender:
     """Appends rows to a CSV file, one flushed line per row; new columns extend the header by
     rewriting the file once (rare: the first row fixes nearly all of them)."""

@@ -191,9 +191,13 @@ def test_field_reads_a_side_by_side_table_and_draws_its_figures(tmp_path):
 
 
 @pytest.mark.fast
-def test_cross_into_a_folder_that_cannot_be_made_is_one_line(capsys):
+@pytest.mark.parametrize("argv", [["cross", "grid-a", "--random", "1", "--formula-seed", "1", "--encodings", "direct"],
+                                  ["bench", "encoding-field"], ["bench", "encoding-field", "--resume"]])
+def test_an_out_folder_that_cannot_be_made_is_one_line_before_any_run(capsys, monkeypatch, argv):
+    """Both executors open the table before any run (bench used to end in a traceback)."""
+    from footstep_ltl import api
     from footstep_ltl.cli import main
-    code = main(["cross", "grid-a", "--random", "1", "--formula-seed", "1", "--encodings", "direct",
-                 "--out", "/proc/fuzz/x.csv"])
+    monkeypatch.setattr(api, "solve", lambda *a, **k: pytest.fail("a run started"))
+    code = main(argv + ["--out", "/proc/fuzz/x.csv"])
     err = capsys.readouterr().err
     assert code == 2 and "Traceback" not in err and "/proc/fuzz/x.csv" in err and len(err.strip().splitlines()) == 1
