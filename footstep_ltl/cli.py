@@ -224,13 +224,12 @@ def print_table(rows, columns=COMPARE_COLUMNS, file=None):
             return format(v, spec)
         except (ValueError, TypeError):
             return format(str(v), width or "")
-    head = []
-    for key, spec in columns:
-        width = _width(spec)
-        head.append(format(HEADERS.get(key, key), width))
-    print(" ".join(head), file=file)
+    rows = [{**r, "configuration": label(r) if "encoding" in r else None} for r in rows]
+    # a text column (a spec that is only a width) widens to its longest cell: the columns stay aligned
+    columns = [(k, str(max([int(s), *(len(str(r[k])) for r in rows if r.get(k) is not None)]))
+                if s.isdigit() else s) for k, s in columns]
+    print(" ".join(format(HEADERS.get(key, key), _width(spec)) for key, spec in columns), file=file)
     for r in rows:
-        r = {**r, "configuration": label(r) if "encoding" in r else None}
         print(" ".join(cell(r.get(k), s) for k, s in columns), file=file)
 
 

@@ -250,3 +250,17 @@ def test_solver_seed_reaches_solve_and_compare(capsys):
     assert code == 0 and json.loads(out)["solver_seed"] == 3
     code, out, _ = run(capsys, "compare", QUAD_FIXED, "--encodings", "direct,product", "--solver-seed", "2", "--json")
     assert code == 0 and {r["solver_seed"] for r in json.loads(out)["rows"]} == {2}
+
+
+@pytest.mark.fast
+def test_the_compare_table_stays_aligned_with_long_configuration_names(capsys):
+    """A lever's row (direct/tight+...+hull) and a long polish route used to push the columns
+    after them to the right on their line only."""
+    from footstep_ltl.cli import print_table
+    rows = [{"encoding": "direct", "formulation": "tight", "status": "optimal", "judged_by": "polish:clarabel"},
+            {"encoding": "direct", "formulation": "tight+theta+prune+adj+mc+sector+hull", "status": "optimal",
+             "judged_by": "polish:clarabel-regularised"}]
+    print_table(rows)
+    lines = capsys.readouterr().out.splitlines()
+    starts = {line.index("optimal") if "optimal" in line else line.index("status") for line in lines}
+    assert len(starts) == 1 and len({len(line) for line in lines}) == 1, lines
