@@ -26,10 +26,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 import time
 
+from ..limits import DEFAULT_TRANSLATE_LIMIT
 from ..timelimit import with_time_limit
 
 ALIVE = "__alive"
-DEFAULT_TIME_LIMIT = 60.0
+DEFAULT_TIME_LIMIT = DEFAULT_TRANSLATE_LIMIT
 #: the translating process's address space may grow by this many bytes (Spot's automata for
 #: large conjunctions can take gigabytes); past it the translation fails as a limit
 MEMORY_LIMIT = 2 * 1024 ** 3

@@ -28,6 +28,7 @@ from ..errors import InputError
 from ..formula import atoms, to_text
 from ..solvers import DEFAULT_SOLVER, Status
 from ..inputs import read_text_input
+from ..limits import MAX_SEED
 from .harness import _progress, _raise_if, ctrl_c_flag, execute, finished_futures, process_pool
 from .runs import Run
 from .table import appender, done_keys, key_rows, prepare, read
@@ -40,7 +41,6 @@ PATTERN_FAMILIES = {"dac": "LTL_DAC_PATTERNS", "eh": "LTL_EH_PATTERNS", "sb": "L
                     "p": "LTL_P_PATTERNS"}
 #: limits of a cross-check's formula sources
 MAX_RANDOM = 100_000
-MAX_SEED = 2 ** 31 - 1
 MAX_FORMULAS = 100_000
 
 

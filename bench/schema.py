@@ -7,8 +7,7 @@ import math
 from ..errors import InputError
 from ..scenario import MAX_HORIZON
 
-#: the largest time limit a suite or a flag may set (seconds)
-MAX_TIME_LIMIT = 1e7
+from ..limits import MAX_TIME_LIMIT
 MAX_REPEAT = 1000
 
 

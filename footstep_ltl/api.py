@@ -26,12 +26,8 @@ from . import warmstart
 from .warmstart import wanted
 from .families import size as formula_size
 from .tolerances import IMPROVEMENT_EPS
+from .limits import DEFAULT_TRANSLATE_LIMIT
 
-#: Spot's time per translation when the run has no time limit, and the trace check's own
-#: bound: the check of a plan runs after the search with this many seconds (or the run's
-#: ``translate_time_limit``) whatever the search left of the budget, so that a plan found at
-#: the limit is checked like any other
-DEFAULT_TRANSLATE_LIMIT = 60.0
 #: a part left with less than SKIP_BELOW seconds of the budget (the relaxation) is not started
 SKIP_BELOW = 0.05
 
@@ -116,7 +112,7 @@ def check_formulation(name: str) -> str:
 
 
 def build(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str = DEFAULT_FORMULATION,
-          translate_time_limit: float | None = 60.0, semantics: str = "ltlf") -> Instance:
+          translate_time_limit: float | None = DEFAULT_TRANSLATE_LIMIT, semantics: str = "ltlf") -> Instance:
     """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
     check_encoding(encoding)
     check_formulation(formulation)

@@ -23,13 +23,9 @@ from .errors import InfrastructureError, InputError, TableRefused
 from .inputs import check_output
 from .solvers import DEFAULT_SOLVER, Status, parse_solver, usages
 
+from .limits import CROSS_TIME_LIMIT, MAX_SEED, MAX_TIME_LIMIT
+
 EXIT_PROVEN, EXIT_UNPROVEN, EXIT_INPUT, EXIT_ERROR, EXIT_DISAGREE, EXIT_INFRA = 0, 1, 2, 3, 4, 5
-#: the largest --time-limit (seconds)
-MAX_TIME_LIMIT = 1e7
-#: the largest seed (SCIP's seeds are C ints)
-MAX_SEED = 2 ** 31 - 1
-#: the time limit of each cross-check run when none is given (seconds)
-CROSS_TIME_LIMIT = 60.0
 
 
 class _Parser(argparse.ArgumentParser):

@@ -13,6 +13,7 @@ import time
 
 from . import formula as fl
 from .errors import TranslationTimeout
+from .limits import DEFAULT_TRANSLATE_LIMIT
 from .timelimit import _timeout, with_time_limit
 from .tolerances import SEGMENT_TOL, VERIFY_OBJ_RTOL, VERIFY_ONEHOT_TOL, VERIFY_TOL
 
@@ -137,7 +138,7 @@ def violations(scenario, poses, trace, feet=None) -> list[tuple[float, str]]:
 
 
 def check_trace(formula, trace, regions, feet=None, semantics="ltlf",
-                translate_time_limit=60.0) -> tuple[bool, list[str]]:
+                translate_time_limit=DEFAULT_TRANSLATE_LIMIT) -> tuple[bool, list[str]]:
     """Both trace checks; returns (ok, errors). The automaton check is Spot's own: the plan
     as a lasso word intersected with Spot's automaton for the formula (stutter: the trace then
     its last letter forever, against ``translate(f)``; LTLf: the trace with the alive
@@ -199,14 +200,14 @@ CHECK_OPTIONS = (("low", "any"), ())
 QUICK_SECONDS = 2.0
 
 
-def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None = 60.0) -> bool:
+def spot_accepts(formula, w, letters, semantics="ltlf", time_limit: float | None = DEFAULT_TRANSLATE_LIMIT) -> bool:
     """Spot's own verdict on the word ``w`` (a list of letters): the lasso word intersected with
     Spot's automaton for the formula, in a process bounded by ``time_limit`` in all (None: no
     bound), first with Spot's fastest translation for QUICK_SECONDS, then with its default."""
     return spot_accepts_all(formula, [w], letters, semantics, time_limit)[0]
 
 
-def spot_accepts_all(formula, words, letters, semantics="ltlf", time_limit: float | None = 60.0) -> list[bool]:
+def spot_accepts_all(formula, words, letters, semantics="ltlf", time_limit: float | None = DEFAULT_TRANSLATE_LIMIT) -> list[bool]:
     """:func:`spot_accepts` for several words against one translation of the formula. The
     verdicts this process knows are not computed again; a formula whose check Spot did not
     finish within ``time_limit`` or more raises TranslationTimeout at once (its time goes to
@@ -253,7 +254,7 @@ def _bounded_accepts(text, words, letters, semantics, time_limit) -> list[bool]:
         raise _timeout("checking the trace", time_limit) from None
 
 
-def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None = 60.0) -> None:
+def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None = DEFAULT_TRANSLATE_LIMIT) -> None:
     """Spot's verdicts on the words of ``plans`` (pairs (trace, feet)), in one bounded process
     that translates the formula once (a run's incumbents: one translation, not one per plan);
     the plans' checks then read them (:func:`spot_accepts_all`), or, when Spot did not
@@ -289,7 +290,7 @@ def _spot_accepts_now(text, words, letters, semantics, options=()) -> list[bool]
 
 
 def verify(scenario, formula, poses, trace, objective_value, feet=None, semantics="ltlf",
-           translate_time_limit: float | None = 60.0, optimal: bool = True) -> dict:
+           translate_time_limit: float | None = DEFAULT_TRANSLATE_LIMIT, optimal: bool = True) -> dict:
     """All checks of a reported plan: {'plan_ok', 'trace_ok', 'errors', 'objective_check'}.
 
     The reported objective is the sum of the model's epigraph variables, t >= each cost term.

@@ -26,7 +26,7 @@ ALLOWED = {
     "bench": {"core", "encodings", "automata", "solvers", "api", "bench"},
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
-CORE = {"errors", "registry", "tolerances", "timelimit", "formula", "patterns", "scenario", "status", "anytime", "inputs"}
+CORE = {"errors", "registry", "tolerances", "limits", "timelimit", "formula", "patterns", "scenario", "status", "anytime", "inputs"}
 API = {"api", "verify", "warmstart", "polish", "agreement", "families", "portfolio"}
 TOP = {"cli", "dataframes"}
 
