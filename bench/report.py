@@ -80,6 +80,37 @@ def per_instance(raw: pd.DataFrame) -> list[str]:
     return lines
 
 
+#: the row's timed parts, in the order a run spends them (the warm start is inside the solve)
+TIME_PARTS = ("translate_seconds", "build_seconds", "solve_seconds", "verify_seconds", "polish_seconds",
+              "relaxation_seconds")
+
+
+def time_breakdown(raw: pd.DataFrame) -> list[str]:
+    """Where the rows' wall time went, per configuration and in total: each timed part's sum
+    and its share of ``run_wall_seconds``, and what no part holds (the harness's overhead:
+    the wall time minus the parts, never below 0 per row). The parts are timed on the solver's
+    clock or in CPU time; on a loaded machine a row's wall time exceeds them."""
+    if "run_wall_seconds" not in raw.columns:
+        return []
+    d = stats.with_configs(raw)
+    parts = [c for c in TIME_PARTS if c in d.columns]
+    num = d[parts + ["run_wall_seconds"]].apply(pd.to_numeric, errors="coerce").fillna(0.0)
+    num["outside"] = (num["run_wall_seconds"] - num[parts].sum(axis=1)).clip(lower=0.0)
+    cols = parts + ["outside"]
+    head = [c.removesuffix("_seconds") for c in parts] + ["in no column"]
+    lines = ["## Where the wall time went", "",
+             "Seconds summed over the rows, and each part's share of the rows' wall time "
+             "(`run_wall_seconds`); \"in no column\" is the wall time no part holds.", "",
+             "| configuration | runs | wall s | " + " | ".join(head) + " |",
+             "|---|---|---|" + "---|" * len(head)]
+    groups = list(num.groupby(d[stats.CONFIG], sort=False)) + [("all", num)]
+    for conf, g in groups:
+        wall = g["run_wall_seconds"].sum()
+        cells = [f"{g[c].sum():.1f} ({g[c].sum() / wall:.0%})" if wall > 0 else f"{g[c].sum():.1f}" for c in cols]
+        lines.append(f"| {conf} | {len(g)} | {wall:.1f} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 METHOD = """## Method
 
 - A configuration is an encoding (with its formulation and solver where the table has several); a
@@ -134,6 +165,7 @@ def write_report(table: str | Path, out: str | Path, command: str | None = None)
     suite = _one(raw, "suite", "results")
     md = [f"# Benchmark report: {suite}", ""] + setup(raw, str(table), command) + [""]
     md += ["## Statistics over instances", "", statistics(raw)]
+    md += time_breakdown(raw)
     md += per_instance(raw) + ["", "## Figures", ""]
     md += [f"![{p.stem}]({p.name})" for p in paths if p.suffix == ".png"]
     md += ["", METHOD]

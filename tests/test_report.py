@@ -246,3 +246,19 @@ def test_figures_draw_a_table_with_a_translation_stopped_by_the_limit(tmp_path, 
     draw_all(out, tmp_path / "fig")
     line = next(ln for ln in (tmp_path / "fig" / "summary.md").read_text().splitlines() if "| product |" in ln)
     assert "time_limit" in line and "- (+-)" in line and "nan" not in line
+
+
+@pytest.mark.fast
+def test_the_wall_time_breakdown_names_what_no_column_holds():
+    """Per configuration and in total: each part's seconds and share of the rows' wall time,
+    and the wall time left outside the parts (never negative on a row whose parts exceed it)."""
+    from footstep_ltl.bench.report import time_breakdown
+    rows = [{"case": "a", "encoding": "direct", "formulation": "tight", "status": "optimal", "build_seconds": 1.0,
+             "solve_seconds": 6.0, "polish_seconds": 1.0, "run_wall_seconds": 10.0},
+            {"case": "b", "encoding": "direct", "formulation": "tight", "status": "optimal", "build_seconds": 0.5,
+             "solve_seconds": 4.0, "polish_seconds": 0.5, "run_wall_seconds": 4.0}]  # CPU parts > wall
+    lines = time_breakdown(pd.DataFrame(rows))
+    total = [line for line in lines if line.startswith("| all |")][0].split(" | ")
+    assert total[1:3] == ["2", "14.0"]
+    assert total[3:] == ["1.5 (11%)", "10.0 (71%)", "1.5 (11%)", "2.0 (14%) |"]  # b's excess counts 0, not -1
+    assert time_breakdown(pd.DataFrame(rows).drop(columns="run_wall_seconds")) == []
