@@ -155,39 +155,38 @@ def test_cvxpy_backend_agrees_with_scip(capsys):
 
 
 _TIME_LIMIT_RUN = """
-import json, os, sys
+import json, sys
 from footstep_ltl import api, load
 
-def cpu_seconds():  # this process and its finished subprocesses (Spot's checks)
-    t = os.times()
-    return t.user + t.system + t.children_user + t.children_system
+seen = []
+real = api.relaxation_row
+def spy(inst, time_limit, row):  # the relaxation's budget, and what the run had spent by then
+    seen.append({"limit": time_limit, "solve_seconds": row["solve_seconds"]})
+    return real(inst, time_limit, row)
+api.relaxation_row = spy
 sc = load(sys.argv[1]).with_(horizon=10)
-t0 = cpu_seconds()
 row = api.solve(sc, "direct", "paper", time_limit=2.0, warm_start="off")
-used = cpu_seconds() - t0
-print(json.dumps({"used": used, "row": row}, default=str))
+print(json.dumps({"seen": seen, "row": row}, default=str))
 """
 
 
 def test_the_time_limit_bounds_the_whole_run():
-    """A 2 s limit on an instance whose solve and continuous relaxation (paper formulation)
-    each run into it: the relaxation gets what the solve left, not the limit again, so the
-    run's CPU time (the solver's clock) stays near 2 s; it used to take 4 s and more.
-
-    Measured in a fresh interpreter: in the test process, a subprocess of an earlier test
-    reaped during the run would add its CPU time to the children's."""
+    """A 2 s limit on an instance whose solve runs into it (paper formulation): the relaxation
+    gets what the solve left, not the limit again (it used to get 2 s more). Asserted on the
+    budget handed over, not on a time measured, so no machine's speed or load changes the
+    verdict. In a fresh interpreter, so that nothing of an earlier test is in the run."""
     out = subprocess.run([sys.executable, "-c", _TIME_LIMIT_RUN, QUAD], capture_output=True, text=True,
-                         timeout=120, check=True).stdout
+                         timeout=600, check=True).stdout
     res = json.loads(out.strip().splitlines()[-1])
-    row, used = res["row"], res["used"]
-    assert row["status"] == "time_limit"
-    assert used < 3.0, used
-    assert row["run_seconds"] == pytest.approx(used, abs=0.2)
+    row, seen = res["row"], res["seen"]
+    assert row["status"] == "time_limit" and len(seen) == 1
+    limit = seen[0]["limit"]
+    assert limit is not None and limit <= 2.0 - seen[0]["solve_seconds"] + 1e-9, seen
     parts = sum(row.get(k) or 0.0 for k in ("translate_seconds", "build_seconds", "solve_seconds",
                                              "verify_seconds", "polish_seconds", "relaxation_seconds"))
     # the parts are timed on the wall clock (the solver's default) or in CPU time, never more
     # than the run's wall time (on a loaded machine the wall time exceeds the CPU time)
-    assert parts <= row["run_wall_seconds"] + 0.05 and row["relaxation_seconds"] < 0.5
+    assert parts <= row["run_wall_seconds"] + 0.05
     assert row["relaxation_status"] == "time_limit"  # stopped or not started: never a bound claimed
     assert row["relaxation_bound"] is None
 

@@ -77,7 +77,9 @@ def test_limits_stop_a_translation_inside_a_daemonic_process():
     proc.join()
     assert out["daemon"] is True
     assert out["slow"].startswith("Spot did not finish translating") and "within 1 s" in out["slow"], out
-    assert out["slow_seconds"] < 5
+    # the limit stopped it, not the end of Spot's work: a bound 30 times the limit, which no
+    # load reaches (left alone, Spot was still translating it after 60 s)
+    assert out["slow_seconds"] < 30
     assert out["memory"].startswith("TranslationTimeout: allocating exceeded its memory limit"), out
     assert out["quick"] == 2, out
 

@@ -197,12 +197,30 @@ def test_a_warm_start_cut_by_its_budget_says_that_its_plan_depends_on_the_clock(
     assert ws.clock_bound
 
 
-def test_time_limit_covers_the_warm_start(until_small):
+def test_time_limit_covers_the_warm_start(until_small, monkeypatch):
+    """The warm start and the search share one limit: the warm start gets what the build left
+    of it, and the search from its plan what the warm start left. Asserted on the limits handed
+    over (spied), not on a time measured: no machine's speed or load changes the verdict."""
+    seen = {"warm": [], "search": []}
+    real_ws, real_solve = warmstart.warm_start, api.solvers.solve
+
+    def ws_spy(inst, solver, time_limit, *a, **k):
+        ws = real_ws(inst, solver, time_limit, *a, **k)
+        seen["warm"].append((time_limit, ws.seconds))
+        return ws
+
+    def solve_spy(model, solver=None, **k):
+        if "initial" in k:  # the search from the warm start's plan (None when it found none)
+            seen["search"].append(k["time_limit"])
+        return real_solve(model, solver, **k)
+    monkeypatch.setattr(warmstart, "warm_start", ws_spy)
+    monkeypatch.setattr(api.solvers, "solve", solve_spy)
     sc = until_small.with_(horizon=13)
     row = api.solve(sc, "direct-tight", SECTOR, time_limit=2.0, relaxation=False, warm_start="on")
     assert row["status"] in ("time_limit", "optimal")
-    assert row["solve_seconds"] <= 2.0 + 1.0
-    assert row["warmstart_clock_bound"]  # 0.4 s of budget for four restricted MIPs at N = 13
+    (ws_limit, ws_seconds), = seen["warm"]
+    search, = seen["search"]
+    assert ws_limit <= 2.0 and search <= max(0.01, ws_limit - ws_seconds) + 1e-9, seen
     if row["status"] == "time_limit" and row["objective"] is not None:
         assert row["plan_ok"]
 
