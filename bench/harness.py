@@ -503,6 +503,35 @@ def finished_futures(futures, stop: threading.Event):
         _raise_if(stop)
 
 
+def pooled_runs(runs: list[Run], jobs: int, stop: threading.Event, finish_future) -> None:
+    """The runs on a pool of ``jobs`` processes, each finished future to ``finish_future(run,
+    future)``, surviving a worker that dies (a solver that aborts the process, SIGABRT, or is
+    killed): the pool breaks and every unfinished run fails with BrokenProcessPool. The runs
+    that may have been in flight, the first ``jobs + 1`` unfinished in submission order (the
+    pool hands work out in that order, one ahead of its workers), then run each alone in a
+    fresh process, and the others go on in a fresh pool; a run whose lone process dies gets
+    its infrastructure row. So one run that kills its process costs its own row, not the
+    queue's (before, every queued run of the suite became an infrastructure error)."""
+    from concurrent.futures.process import BrokenProcessPool
+    queue, alone = list(runs), []
+    while queue or alone:
+        batch, width = ([alone.pop(0)], 1) if alone else (queue, jobs)
+        if width == jobs:
+            queue = []
+        with process_pool(width) as pool:
+            futs = {pool.submit(execute, r): r for r in batch}
+            broken = []
+            for fut in finished_futures(futs, stop):
+                if isinstance(fut.exception(), BrokenProcessPool) and width > 1:
+                    broken.append(fut)
+                else:  # a row, or a lone run's process lost: its infrastructure row
+                    finish_future(futs[fut], fut)
+        order = {f: i for i, f in enumerate(futs)}
+        broken = [futs[f] for f in sorted(broken, key=order.get)]
+        alone += broken[:jobs + 1]
+        queue = broken[jobs + 1:] + queue
+
+
 def local_portfolios(runs: list[Run], cluster: str | None, jobs: int = 1) -> None:
     """InputError when runs with a portfolio would go to a cluster (a race forks its members,
     which a Dask worker, a daemonic process, may not) or run beside other runs (a race of k
@@ -574,10 +603,7 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
         elif jobs > 1:
             # Ctrl-C (here or in a worker): no queued run starts, none in flight is written,
             # the finished rows are on disk
-            with process_pool(jobs) as pool:
-                futs = {pool.submit(execute, r): r for r in runs}
-                for fut in finished_futures(futs, stop):
-                    finish_future(futs[fut], fut)
+            pooled_runs(runs, jobs, stop, finish_future)
         else:
             for r in runs:
                 _raise_if(stop)

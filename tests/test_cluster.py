@@ -124,6 +124,28 @@ def test_a_killed_process_gives_infrastructure_rows_made_by_the_client(tmp_path,
     assert sorted(df["encoding"]) == ["direct", "product-relaxed"] and (df["case"] == "quad-N5").all()
 
 
+_REAL_EXECUTE = harness.execute
+
+
+def _aborts_on_one(run):
+    if run.case == "quad-N6" and run.encoding == "direct":
+        os.abort()  # as SCIP did on one instance (SIGABRT in its NLP heuristic's Ipopt/MUMPS)
+    return _REAL_EXECUTE(run)
+
+
+def test_a_run_that_aborts_its_process_costs_its_own_row_not_the_queues(tmp_path, monkeypatch):
+    """Six runs on two processes, one of which aborts its worker: that run gets its
+    infrastructure row (from its lone retry), the five others their answers; before, the broken
+    pool made every unfinished run an infrastructure error, and --resume met the same abort."""
+    monkeypatch.setattr(harness, "execute", _aborts_on_one)
+    suite = harness.load_suite(str(_suite(tmp_path, horizons="[5, 6, 7]")))
+    rows = harness.run_runs(suite.runs, tmp_path / "t.csv", jobs=2, quiet=True)
+    status = {(r["case"], r["encoding"]): r["status"] for r in rows}
+    assert len(rows) == 6 and status.pop(("quad-N6", "direct")) == "infra_error"
+    assert set(status.values()) == {"optimal"}, status
+    assert len(read(tmp_path / "t.csv")) == 6
+
+
 # ---- a real cluster --------------------------------------------------------------------------
 def _free_port() -> int:
     with socket.socket() as s:
