@@ -516,6 +516,35 @@ def tree_measure(df: pd.DataFrame, m: pd.DataFrame, depth: int = 2, min_leaf: in
             "held_out_time": t_held, "held_out_closed": c_held, "auto_time": t_auto, "auto_closed": c_auto}
 
 
+def trees_elsewhere(trees: dict, df: pd.DataFrame) -> dict | None:
+    """``trees`` (per base model, as :func:`tree_measure` fits them) and ``auto``'s shipped
+    :data:`TREES`, timed on another table's runs (``auto-fit A --held-out C``): shifted
+    geometric means over its instances of a model both have a tree for, beside that table's
+    single best encoding; None when no instance qualifies or a leaf's encoding is missing."""
+    d = one_formulation(df, "held-out table")
+    m = matrix(d, candidates(d))
+    if not len(m):
+        return None
+    m = syntax_features(d, m)
+    m = m[m["heading"].isin([h for h in trees if h in TREES])]
+    need = set().union(*(_leaves(trees[h]) | _leaves(TREES[h]) for h in set(m["heading"]))) | {TREE_FALLBACK}
+    if not len(m) or not need <= set(m.columns):
+        return None
+    t = lambda tr: shifted_geomean(pd.concat([tree_times(tr[h], g) for h, g in m.groupby("heading")]),  # noqa: E731
+                                   TIME_SHIFT)
+    sgm, sbs, vbs = _single_and_virtual(m, _encs(m))
+    return {"instances": len(m), "refitted": t(trees), "shipped": t(TREES), "sbs": sbs, "sbs_time": sgm[sbs],
+            "vbs_time": vbs}
+
+
+def render_elsewhere(res: dict, where: str) -> str:
+    """:func:`trees_elsewhere`'s result in one line."""
+    return (f"[trees timed on {where}, {res['instances']} instances] refitted {res['refitted']:.3f} "
+            f"({res['refitted'] / res['sbs_time']:.3f} x SBS), shipped {res['shipped']:.3f} "
+            f"({res['shipped'] / res['sbs_time']:.3f} x SBS); SBS {res['sbs']} {res['sbs_time']:.3f}, "
+            f"VBS {res['vbs_time']:.3f}")
+
+
 def _leaves(tree) -> set:
     """The encodings a tree's leaves name."""
     return {tree[1]} if tree[0] == "leaf" else _leaves(tree[2]) | _leaves(tree[3])

@@ -578,6 +578,15 @@ def cmd_auto_fit(args) -> int:
     print(render_models(res, reproducible(df, encs), held_out_families(m)))
     if trees is not None:
         print(render_trees(trees))
+    if args.held_out:
+        from .bench.selector import render_elsewhere, trees_elsewhere
+        if trees is None:
+            raise InputError(f"{where}: no formula and horizon columns, so no trees to time on {args.held_out}")
+        other = trees_elsewhere(trees["trees"], read_checked(args.held_out))
+        if other is None:
+            raise InputError(f"{args.held_out}: no instance of a base model the trees cover, with every "
+                             "encoding their leaves name")
+        print(render_elsewhere(other, args.held_out))
     return 0
 
 
@@ -834,6 +843,8 @@ def build_parser() -> argparse.ArgumentParser:
     af.add_argument("table", nargs="+", help="a saved table; several tables of the same instances are joined, "
                     "each encoding's runs taken from the first table that ran it (the drift of an encoding two "
                     "tables ran is printed)")
+    af.add_argument("--held-out", metavar="TABLE", help="also time the trees fitted here, and auto's shipped "
+                    "ones, on this table's runs (instances they were not fitted on)")
     af.set_defaults(func=cmd_auto_fit)
 
     fd = sub.add_parser("field", help="the field's claims (LNF, hull, log) tested on a saved table (no solver needed)")

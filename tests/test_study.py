@@ -564,3 +564,31 @@ def test_auto_fit_joins_tables_of_the_same_instances_and_prints_the_drift(tmp_pa
     pd.DataFrame([_row("c1", "direct", 1.0), {**_row("c1", "direct", 2.0), "formulation": "paper"}]).to_csv(two, index=False)
     assert main(["auto-fit", str(two)]) == 2
     assert "ran in several formulations" in capsys.readouterr().err
+
+
+@pytest.mark.fast
+def test_auto_fit_times_its_trees_on_a_held_out_table(tmp_path, capsys):
+    """``auto-fit A --held-out C``: the trees fitted on A (here one leaf, direct, the fastest
+    on A) timed on C's runs, where direct-tight is the single best; beside them the shipped
+    trees on C. A table without formulas has no trees to time: one line, exit 2."""
+    from footstep_ltl.cli import main
+
+    def table(fast, path):
+        rows = []
+        for i, f in enumerate(("F R1", "F R1 & F R2", "R1 U R2")):
+            for enc in selector.STUDY_ENCODINGS:
+                r = _row(f"c{i}", enc, 1.0 if enc == fast else 3.0 + i, states=3)
+                rows.append({**r, "formula": f, "horizon": 6, "heading": "free"})
+        pd.DataFrame(rows).to_csv(path, index=False)
+        return path
+    a, c = table("direct", tmp_path / "a.csv"), table("direct-tight", tmp_path / "c.csv")
+    assert main(["auto-fit", str(a), "--held-out", str(c)]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    want = shifted_geomean([3.0, 4.0, 5.0], 1.0)  # C's direct: what the tree fitted on A chooses
+    assert line.startswith(f"[trees timed on {c}, 3 instances] refitted {want:.3f}"), line
+    assert "SBS direct-tight 1.000" in line
+    bare = tmp_path / "bare.csv"
+    pd.read_csv(a).drop(columns=["formula"]).to_csv(bare, index=False)
+    assert main(["auto-fit", str(bare), "--held-out", str(c)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no trees to time" in err
