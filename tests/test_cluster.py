@@ -129,6 +129,8 @@ _REAL_EXECUTE = harness.execute
 
 def _aborts_on_one(run):
     if run.case == "quad-N6" and run.encoding == "direct":
+        import faulthandler
+        faulthandler.disable()  # the abort is planted: no crash report in the suite's output
         os.abort()  # as SCIP did on one instance (SIGABRT in its NLP heuristic's Ipopt/MUMPS)
     return _REAL_EXECUTE(run)
 
