@@ -21,7 +21,8 @@ from __future__ import annotations
 from .. import formula as fl
 from ..encodings.base import ENCODINGS, Encoding
 from ..encodings.model import Expr, sum_exprs
-from .translate import DEFAULT_TIME_LIMIT, translate
+from ..limits import DEFAULT_TRANSLATE_LIMIT
+from .translate import translate
 
 
 def unrolled_states(aut, N: int) -> list[set[int]]:
@@ -51,7 +52,7 @@ class ProductEncoding(Encoding):
     group = "automaton"
     binary = True
 
-    def encode(self, fm, formula, translate_time_limit=DEFAULT_TIME_LIMIT, semantics="ltlf",
+    def encode(self, fm, formula, translate_time_limit=DEFAULT_TRANSLATE_LIMIT, semantics="ltlf",
                **options) -> dict:
         m, N = fm.model, fm.N
         letters = fl.alphabet(fm.scenario.region_names, formula)

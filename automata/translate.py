@@ -30,7 +30,6 @@ from ..limits import DEFAULT_TRANSLATE_LIMIT
 from ..timelimit import with_time_limit
 
 ALIVE = "__alive"
-DEFAULT_TIME_LIMIT = DEFAULT_TRANSLATE_LIMIT
 #: the translating process's address space may grow by this many bytes (Spot's automata for
 #: large conjunctions can take gigabytes); past it the translation fails as a limit
 MEMORY_LIMIT = 2 * 1024 ** 3
@@ -244,7 +243,7 @@ def short(text: str, n: int = 80) -> str:
 _CACHE: dict[tuple, object] = {}
 
 
-def translate(formula, letters, time_limit: float | None = DEFAULT_TIME_LIMIT, semantics: str = "ltlf"):
+def translate(formula, letters, time_limit: float | None = DEFAULT_TRANSLATE_LIMIT, semantics: str = "ltlf"):
     """The tabulated automaton of ``formula`` over ``letters`` (region names, or tuples of the
     propositions true at a position): a trimmed minimal DFA for ``ltlf``, a
     :class:`StutterAutomaton` for ``stutter``. Raises TranslationTimeout."""

@@ -515,19 +515,19 @@ def pooled_runs(runs: list[Run], jobs: int, stop: threading.Event, finish_future
     from concurrent.futures.process import BrokenProcessPool
     queue, alone = list(runs), []
     while queue or alone:
-        batch, width = ([alone.pop(0)], 1) if alone else (queue, jobs)
-        if width == jobs:
-            queue = []
+        if alone:
+            batch, width = [alone.pop(0)], 1
+        else:
+            batch, queue, width = queue, [], jobs
         with process_pool(width) as pool:
             futs = {pool.submit(execute, r): r for r in batch}
-            broken = []
+            lost = set()
             for fut in finished_futures(futs, stop):
-                if isinstance(fut.exception(), BrokenProcessPool) and width > 1:
-                    broken.append(fut)
+                if width > 1 and isinstance(fut.exception(), BrokenProcessPool):
+                    lost.add(fut)
                 else:  # a row, or a lone run's process lost: its infrastructure row
                     finish_future(futs[fut], fut)
-        order = {f: i for i, f in enumerate(futs)}
-        broken = [futs[f] for f in sorted(broken, key=order.get)]
+        broken = [r for f, r in futs.items() if f in lost]  # in submission order
         alone += broken[:jobs + 1]
         queue = broken[jobs + 1:] + queue
 

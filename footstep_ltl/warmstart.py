@@ -173,7 +173,7 @@ def _solve_relaxed(m, solver, budget, settings, seed):
 
 
 def _relaxation(m, solver, budget, settings, seed):
-    """The continuous relaxation for the ``relaxation`` profile, in a child process: SCIP 9
+    """The continuous relaxation for the ``relaxation`` profile, in a child process: SCIP
     aborts the process on the continuous relaxation of some large models (Logic Network
     Flow's networks of tens of thousands of flows on the full model), and a crash there must
     cost the profile, not the run. None when the child failed (the other profiles remain)."""
