@@ -113,7 +113,12 @@ def joined(tables: list[tuple[str, pd.DataFrame]]) -> tuple[pd.DataFrame, list[d
     first: dict[str, str] = {}
     parts, drift = [], []
     digests: dict[str, tuple[str, str]] = {}
+    cases: set = set()
     for name, d in frames:
+        if cases and not cases & set(d["case"]):
+            raise InputError(f"{name}: no instance in common with {frames[0][0]} (tables of other instances "
+                             "cannot be joined)")
+        cases |= set(d["case"])
         if "instance_digest" in d.columns:
             for case, dig in d.drop_duplicates("case").set_index("case")["instance_digest"].items():
                 seen = digests.setdefault(case, (dig, name))

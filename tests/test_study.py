@@ -559,6 +559,11 @@ def test_auto_fit_joins_tables_of_the_same_instances_and_prints_the_drift(tmp_pa
     assert main(["auto-fit", str(ta), str(other)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "case c1 is another instance" in err
+    elsewhere = tmp_path / "elsewhere.csv"  # another table's instances: nothing to join
+    pd.DataFrame([{**r, "case": "z" + r["case"]} for r in b]).to_csv(elsewhere, index=False)
+    assert main(["auto-fit", str(ta), str(elsewhere)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no instance in common" in err
     # one table whose direct rows ran in two formulations, neither the default: refused
     two = tmp_path / "two.csv"
     pd.DataFrame([_row("c1", "direct", 1.0), {**_row("c1", "direct", 2.0), "formulation": "paper"}]).to_csv(two, index=False)
