@@ -1,7 +1,8 @@
 """Solver-neutral model description: what every encoding produces and every backend consumes.
 
 A :class:`Model` holds variables (type and bounds), linear rows ``lo <= a.x <= hi``, convex
-quadratic rows ``sum_i w_i (a_i.x + b_i)^2 <= c.x + d`` and a linear objective to minimise.
+quadratic rows ``sum_i w_i (a_i.x + b_i)^2 <= c.x + d``, second-order cone rows
+``||(a_1.x + b_1, ..., a_m.x + b_m)||_2 <= c.x + d`` and a linear objective to minimise.
 Nothing here knows which solver will run it; the counts the harness reports (binaries,
 continuous variables, rows) are read from this description.
 """
@@ -113,6 +114,17 @@ class QuadRow:
 
 
 @dataclass
+class ConeRow:
+    """Second-order cone row ``||(e_1, ..., e_m)||_2 <= rhs`` (affine e_i and rhs): the
+    perspective of a disc or of a squared cost, which no quadratic row with an affine right-hand
+    side can state (``||e|| <= r y`` is not ``|e|^2 <= r^2 y`` when 0 < y < 1)."""
+
+    terms: list[Expr]
+    rhs: Expr
+    name: str = ""
+
+
+@dataclass
 class Model:
     """A mixed-integer convex QCQP in description form; see the module docstring."""
 
@@ -126,6 +138,7 @@ class Model:
     objective: Expr = field(default_factory=Expr)
     #: free-form facts an encoding wants to carry (automaton size, shortcuts used, ...)
     info: dict = field(default_factory=dict)
+    cone_rows: list[ConeRow] = field(default_factory=list)
 
     # variables ------------------------------------------------------------------------
     def add_var(self, name: str, vtype: str = "C", lb: float = -INF, ub: float = INF,
@@ -172,6 +185,10 @@ class Model:
     def add_quad(self, terms: list[tuple[float, Expr]], rhs, name: str = "") -> None:
         self.quad_rows.append(QuadRow([(float(w), e) for w, e in terms], Expr.lift(rhs), name))
 
+    def add_cone(self, terms: list, rhs, name: str = "") -> None:
+        """``||(terms)||_2 <= rhs``."""
+        self.cone_rows.append(ConeRow([Expr.lift(e) for e in terms], Expr.lift(rhs), name))
+
     # sizes ----------------------------------------------------------------------------
     @property
     def n_vars(self) -> int:
@@ -192,12 +209,13 @@ class Model:
 
     @property
     def constraints(self) -> int:
-        return len(self.rows) + len(self.quad_rows)
+        return len(self.rows) + len(self.quad_rows) + len(self.cone_rows)
 
     def relaxed(self) -> "Model":
         """The continuous relaxation: every binary becomes continuous in its [lb, ub]."""
         out = Model(list(self.names), ["C"] * self.n_vars, list(self.lb), list(self.ub),
-                    list(self.group), self.rows, self.quad_rows, self.objective, dict(self.info))
+                    list(self.group), self.rows, self.quad_rows, self.objective, dict(self.info),
+                    self.cone_rows)
         return out
 
     def fixed(self, values: Mapping[int, float]) -> "Model":
@@ -212,4 +230,4 @@ class Model:
                 raise ValueError(f"cannot fix the binary {self.names[v]} at {val:g}")
             lb[v] = ub[v] = min(max(val, self.lb[v]), self.ub[v])
         return Model(list(self.names), list(self.vtype), lb, ub, list(self.group),
-                     self.rows, self.quad_rows, self.objective, dict(self.info))
+                     self.rows, self.quad_rows, self.objective, dict(self.info), self.cone_rows)

@@ -18,14 +18,14 @@ from .errors import EncodingTooLarge, InputError, TranslationTimeout
 from .scenario import MAX_HORIZON, Scenario, load
 from .solvers import DEFAULT_SOLVER, Status, clock_of, defaults_of
 from .polish import polish
-from .solvers.base import relative_gap
+from .solvers.base import SolveResult, relative_gap
 from .timelimit import Budget
 from .verify import extract_plan, prefetch, residual, verify
 from .agreement import Verdict, judge, status_of
-from . import warmstart
+from . import gcs, warmstart
 from .warmstart import wanted
 from .families import size as formula_size
-from .tolerances import IMPROVEMENT_EPS
+from .tolerances import IMPROVEMENT_EPS, MIP_GAP
 from .limits import DEFAULT_TRANSLATE_LIMIT
 
 #: a part left with less than SKIP_BELOW seconds of the budget (the relaxation) is not started
@@ -210,9 +210,15 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
     row.update(size_row(inst))
     row["build_seconds"] = inst.build_seconds
     left = budget.left(0.01)  # the warm start and the solve share what the build left
-    ws = (_warm_start(inst, solver, left, settings, row, seed, warmstart.shifts(warm_start))
-          if wanted(warm_start, inst.fm.N) and warmstart.applies(inst.fm) else None)
-    res = _solve_from(inst, solver, left, settings, ws, seed)
+    if warm_start == "gcs":
+        ws = gcs.certify(inst, lambda: build(scenario, gcs.ENCODING, formulation, spot_limit(), semantics),
+                         solver, left, settings, seed, semantics)
+        row.update(ws.columns())
+        res = _from_certificate(inst, solver, left, settings, ws, seed)
+    else:
+        ws = (_warm_start(inst, solver, left, settings, row, seed, warmstart.shifts(warm_start))
+              if wanted(warm_start, inst.fm.N) and warmstart.applies(inst.fm) else None)
+        res = _solve_from(inst, solver, left, settings, ws, seed)
     row["solver_seed"] = seed
     row.update({k: res.extra.get(k) for k in EFFORT_COLUMNS})
     row.update(anytime_row(inst, semantics, res, ws, check_limit))
@@ -340,6 +346,26 @@ def _solve_from(inst: Instance, solver: str, time_limit, settings, ws, seed=None
     if res.values is None and ws.values is not None and res.status is Status.TIME_LIMIT:
         res.values, res.objective = ws.values, ws.objective
         res.gap = relative_gap(res.objective, res.dual_bound)
+    return res
+
+
+def _from_certificate(inst: Instance, solver: str, time_limit, settings, cert, seed=None):
+    """The gcs method's result: the certified plan when its gap is within MIP_GAP, else the
+    run's solver from the plan, with the better of the two dual bounds (a time-limited run
+    whose gap the relaxation's bound closes is then optimal: both bounds are proofs)."""
+    if cert.certified:
+        return SolveResult(status=Status.OPTIMAL, objective=cert.objective, dual_bound=cert.bound,
+                           gap=cert.gap, nodes=0, values=cert.values, solver="gcs",
+                           solver_version=f"{ENCODINGS[gcs.ENCODING].name} relaxation by clarabel",
+                           message="certified by the graph of convex sets' relaxation")
+    res = _solve_from(inst, solver, time_limit, settings, cert if cert.values is not None else None, seed)
+    if cert.bound is not None and cert.relaxation_status == "Solved" and res.objective is not None:
+        if res.dual_bound is None or cert.bound > res.dual_bound:
+            res.dual_bound = cert.bound
+        res.gap = relative_gap(res.objective, res.dual_bound)
+        if res.status is Status.TIME_LIMIT and res.gap is not None and res.gap <= MIP_GAP:
+            res.status = Status.OPTIMAL
+            res.message = "optimal: the solver's plan within the gap of the relaxation's bound"
     return res
 
 

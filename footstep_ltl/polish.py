@@ -25,6 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .encodings.footstep import build as build_footstep
+from .solvers.clarabel import to_conic
 from .verify import check_geometry, objective, residual
 from .tolerances import (POLISH_KTRATIO, POLISH_OBJ_RTOL, POLISH_REGULARISATION, POLISH_SCIP_FEASTOL,
                          POLISH_SCIP_GAP, POLISH_SOLVER_TOL, POLISH_TOL)
@@ -202,7 +203,7 @@ def _solve_fixed(model, extra: dict | None = None):
     satisfies every row within eps can be cheaper than the optimum by at most
     sensitivity * eps."""
     import clarabel
-    A, b, cones, kinds, q, c0 = _conic(model)
+    A, b, cones, kinds, q, c0 = to_conic(model)
     st = clarabel.DefaultSettings()
     st.verbose = False
     for key, val in {**POLISH_SETTINGS, **(extra or {})}.items():
@@ -217,66 +218,3 @@ def _solve_fixed(model, extra: dict | None = None):
     sigma = float(sum(abs(z[i]) for i, k in enumerate(kinds) if k == "row")
                   + sum(abs(z[i] + z[i + 1]) for i, k in enumerate(kinds) if k == "quad"))
     return [float(v) for v in x], status, float(q @ x + c0), sigma
-
-
-def _conic(model):
-    """The model as Clarabel's A x + s = b, s in cones: equalities (rows and fixed variables),
-    then inequalities (rows, then bounds), then one second-order cone per quadratic row
-    (sum_i w_i e_i^2 <= t as ||(2 sqrt(w_i) e_i, t - 1)|| <= t + 1). ``kinds`` marks the
-    entries whose multipliers count in the sensitivity ("row", "quad" at a cone's head)."""
-    n = model.n_vars
-    eq, ineq = [], []  # (coef dict, rhs, kind)
-    for r in model.rows:
-        lo, hi = r.lo - r.expr.const, r.hi - r.expr.const
-        if lo == hi:
-            eq.append((r.expr.coef, hi, "row"))
-            continue
-        if math.isfinite(hi):
-            ineq.append((r.expr.coef, hi, "row"))
-        if math.isfinite(lo):
-            ineq.append(({v: -a for v, a in r.expr.coef.items()}, -lo, "row"))
-    for i, (lo, hi) in enumerate(zip(model.lb, model.ub)):
-        if lo == hi:
-            eq.append(({i: 1.0}, hi, "bound"))
-            continue
-        if math.isfinite(hi):
-            ineq.append(({i: 1.0}, hi, "bound"))
-        if math.isfinite(lo):
-            ineq.append(({i: -1.0}, -lo, "bound"))
-    entries, b, kinds = [], [], []
-    for coef, rhs, kind in eq + ineq:
-        entries.append(coef)
-        b.append(rhs)
-        kinds.append(kind)
-    cones = [clarabel_cone("zero", len(eq)), clarabel_cone("nonneg", len(ineq))]
-    for qr in model.quad_rows:
-        t = qr.rhs
-        neg_t = {v: -a for v, a in t.coef.items()}
-        entries += [neg_t, neg_t]
-        b += [t.const + 1.0, t.const - 1.0]
-        kinds += ["quad", "quad-tail"]
-        for w, e in qr.terms:
-            k = 2.0 * math.sqrt(w)
-            entries.append({v: -k * a for v, a in e.coef.items()})
-            b.append(k * e.const)
-            kinds.append("tail")
-        cones.append(clarabel_cone("soc", 2 + len(qr.terms)))
-    rows, cols, vals = [], [], []
-    for i, coef in enumerate(entries):
-        for v, a in coef.items():
-            rows.append(i)
-            cols.append(v)
-            vals.append(a)
-    A = sp.csc_matrix((vals, (rows, cols)), shape=(len(entries), n))
-    q = np.zeros(n)
-    for v, a in model.objective.coef.items():
-        q[v] += a
-    return A, np.array(b, dtype=float), [c for c in cones if c is not None], kinds, q, model.objective.const
-
-
-def clarabel_cone(kind: str, dim: int):
-    import clarabel
-    if dim == 0:
-        return None
-    return {"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT,
-            "soc": clarabel.SecondOrderConeT}[kind](dim)

@@ -101,3 +101,9 @@ TIE_EPS = 1e-12
 #: field's claims (``bench/field.py``): Clarabel's accuracy on these models is about 1e-8 to
 #: 1e-6 relative (one big-M bound in encoding-field lies 1.0e-6 above the hull's)
 RELAXATION_BOUND_RTOL = 1e-6
+
+#: the graph of convex sets' relaxation (the ``gcs`` method): Clarabel's gap and feasibility
+#: tolerances (at its default 1e-8 it ends "almost solved" on most footstep instances)
+GCS_SOLVER_TOL = 1e-7
+#: a relaxed flow below this is zero for the rounding
+GCS_FLOW_EPS = 1e-6

@@ -48,7 +48,7 @@ BUDGET_SHARE, BUDGET_CAP = 0.2, 10.0
 #: ``auto`` warms up horizons from this length on: below it the whole search takes about as
 #: long as the profiles (paper's map A: N = 10 solves in about 2 s, N = 13 in about 12 s)
 AUTO_HORIZON = 12
-MODES = ("auto", "on", "off", "auto+shift", "on+shift")
+MODES = ("auto", "on", "off", "auto+shift", "on+shift", "gcs")
 #: rounds of the shift neighbourhood at most (each from the last round's improvement)
 SHIFT_ROUNDS = 2
 
@@ -65,7 +65,7 @@ def wanted(mode, horizon: int) -> bool:
     if mode not in MODES:
         raise ValueError(f"unknown warm start {mode!r} (choose from {', '.join(MODES)})")
     base = mode.removesuffix("+shift")
-    return base == "on" or (base == "auto" and horizon >= AUTO_HORIZON)
+    return base in ("on", "gcs") or (base == "auto" and horizon >= AUTO_HORIZON)
 
 
 def shifts(mode) -> bool:

@@ -56,6 +56,10 @@ def to_cvxpy(model, relax: bool = False):
         A, c = _matrix([np.sqrt(w) * e for w, e in q.terms], n)
         R, d = _matrix([q.rhs], n)
         cons.append(cp.sum_squares(A @ x + c) <= R @ x + d)
+    for q in model.cone_rows:
+        A, c = _matrix(q.terms, n)
+        R, d = _matrix([q.rhs], n)
+        cons.append(cp.norm(A @ x + c, 2) <= R @ x + d)
     C, d0 = _matrix([model.objective], n)
     prob = cp.Problem(cp.Minimize(C @ x + d0), cons)
     return prob, x

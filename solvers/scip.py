@@ -159,6 +159,11 @@ def to_scip(model, relax: bool = False):
     for i, q in enumerate(model.quad_rows):
         expr = pyscipopt.quicksum(w * (lin(e) + e.const) * (lin(e) + e.const) for w, e in q.terms)
         s.addCons(ExprCons(expr - lin(q.rhs), rhs=q.rhs.const), name=q.name or f"q{i}")
+    for i, q in enumerate(model.cone_rows):
+        # ||e|| <= rhs as sqrt(sum e_i^2) <= rhs: SCIP's second-order cone handler (nlhdlr_soc)
+        # recognises this form and separates it by tangents
+        norm = pyscipopt.sqrt(pyscipopt.quicksum((lin(e) + e.const) * (lin(e) + e.const) for e in q.terms))
+        s.addCons(ExprCons(norm - lin(q.rhs), rhs=q.rhs.const), name=q.name or f"c{i}")
     s.setObjective(lin(model.objective), "minimize")
     if model.objective.const:
         s.addObjoffset(model.objective.const)
