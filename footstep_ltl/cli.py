@@ -148,6 +148,10 @@ def cmd_solve(args) -> int:
     api.check_encoding(args.encoding)
     api.check_semantics(args.semantics)
     solver = parse_solver(args.solver)
+    if args.method == "gcs":
+        if args.warm_start not in ("auto", "gcs"):
+            raise InputError(f"--method gcs makes its own first plan: it takes no --warm-start {args.warm_start}")
+        args.warm_start = "gcs"
     kwargs = dict(encoding=args.encoding, formulation=args.formulation, solver=solver,
                   time_limit=args.time_limit, semantics=args.semantics, warm_start=args.warm_start)
     if args.portfolio > 1:
@@ -171,7 +175,15 @@ def cmd_solve(args) -> int:
         print(f"binaries {row.get('binaries')} (encoding {row.get('encoding_binaries')})  "
               f"continuous {row.get('continuous')}  constraints {row.get('constraints')}  "
               f"build {_fmt(row.get('build_seconds'), '.2f')} s  solve {_fmt(row.get('solve_seconds'), '.2f')} s")
-        if row.get("warmstart_seconds") is not None:
+        if row.get("warm_start") == "gcs":
+            print(f"graph of convex sets ({row.get('gcs_vertices')} vertices, {row.get('gcs_edges')} edges): "
+                  f"relaxation bound {_fmt(row.get('gcs_bound'), '.6f')} ({row.get('gcs_relaxation_status') or '-'}, "
+                  f"{_fmt(row.get('gcs_relaxation_seconds'), '.2f')} s), best rounded plan "
+                  f"{_fmt(row.get('gcs_objective'), '.6f')} ({row.get('gcs_plans')} of {row.get('gcs_candidates')} "
+                  f"paths verified), gap {_fmt(row.get('gcs_gap'), '.2e')}, "
+                  + ("certified" if row.get("gcs_certified") else "not certified: the solver went on from the plan")
+                  + (f"; {row['gcs_message']}" if row.get("gcs_message") else ""))
+        elif row.get("warmstart_seconds") is not None:
             print(f"warm start {_fmt(row.get('warmstart_objective'), '.6f')} "
                   f"(profile {row.get('warmstart_profile') or '-'}) in {row['warmstart_seconds']:.2f} s, "
                   "included in the solve time"
@@ -752,6 +764,11 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("solve", help="solve one scenario with one encoding")
     _instance_args(s)
     s.add_argument("--plot", help="draw the plan to FILE.png (or .pdf)")
+    s.add_argument("--method", default="bnb", choices=("bnb", "gcs"),
+                   help="bnb: the solver's branch and bound (default); gcs: first the graph of convex sets' "
+                        "relaxation (product-gcs, by Clarabel) as a bound and its rounded plans, a certified "
+                        "optimum when they meet within 1e-6, else the solver from the best plan (recorded "
+                        "as warm start gcs)")
     s.add_argument("--portfolio", type=_int_in("--portfolio", 1, 64), default=1, metavar="K",
                    help="race K solver seeds (from --solver-seed on), one process each; the first proof "
                         "wins (wall-clock time on K cores)")
