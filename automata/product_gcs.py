@@ -36,6 +36,11 @@ model's own rows are all kept, so every plan of the model is a plan of the foots
 and the objective is unchanged. The relaxation (y in [0, 1]) is the graph of convex sets'
 convex relaxation intersected with the footstep model's.
 
+Every cone row is relaxation-only (``ConeRow.relaxation_only``): at an integral flow the
+region and sector rows force the copies of the unused edges to 0 (the polygons are bounded), so
+the used edge's copies are the plan's footsteps and its circles are the footstep model's own;
+the cost cones bound only their t. A backend that branches may leave them out.
+
 Skipped where they would not be valid as written: with contact ordering the foot of a step is
 a variable, so the edges carry no circles and no step cost (the footstep model's rows hold
 them); a region with its own circles (stride adjustment) adds them to the edges entering it.
@@ -257,14 +262,16 @@ class ProductGCSEncoding(Encoding):
             circles += list(zip(circle_offsets(stride[0], step), stride[1]))
         dx, dy = Q[0] - P[0], Q[1] - P[1]
         for i, ((px, py), r) in enumerate(circles):
-            m.add_cone([dx - (px * cq - py * sq), dy - (px * sq + py * cq)], r * y, f"gcircle[{tag},{i}]")
+            m.add_cone([dx - (px * cq - py * sq), dy - (px * sq + py * cq)], r * y, f"gcircle[{tag},{i}]",
+                       relaxation_only=True)
         ts = [fm.epigraph.get(f"step[{step},{d}]") for d in range(3)]
         if any(t is None for t in ts[:2]):
             return
         ds = [dx, dy] + ([Q[2] - P[2]] if self.free else [])
         w = [math.sqrt(wd) for wd in sc.step_weight[:len(ds)]]
         t = m.add_var(f"gt[{tag}]", "C", 0.0, math.inf, "cost")
-        m.add_cone([2 * wd * d for wd, d in zip(w, ds) if wd > 0] + [t - y], t + y, f"gcost[{tag}]")
+        m.add_cone([2 * wd * d for wd, d in zip(w, ds) if wd > 0] + [t - y], t + y, f"gcost[{tag}]",
+                   relaxation_only=True)
         self.step_costs.setdefault(step, []).append(t)
         self.edge_cost[(k, e)] = t
 
@@ -282,7 +289,7 @@ class ProductGCSEncoding(Encoding):
         for i, (v, f) in enumerate(sorted(flow.items())):
             t = m.add_var(f"gt_goal[{i}]", "C", 0.0, math.inf, "cost")
             terms = [2 * math.sqrt(w) * (pt - g * f) for w, pt, g in zip(sc.goal_weight, points[v], sc.goal) if w > 0]
-            m.add_cone(terms + [t - f], t + f, f"ggoal[{i}]")
+            m.add_cone(terms + [t - f], t + f, f"ggoal[{i}]", relaxation_only=True)
             tv.append(t)
         m.ge(sum_exprs(goal), sum_exprs(tv), "ggoalcost")
 

@@ -122,6 +122,10 @@ class ConeRow:
     terms: list[Expr]
     rhs: Expr
     name: str = ""
+    #: the row cuts off no plan: at every integral point the other rows imply it, or it only
+    #: bounds variables that nothing else constrains (a strengthening of the relaxation, like a
+    #: cut); a backend that branches may leave it out, one that solves the relaxation keeps it
+    relaxation_only: bool = False
 
 
 @dataclass
@@ -185,9 +189,9 @@ class Model:
     def add_quad(self, terms: list[tuple[float, Expr]], rhs, name: str = "") -> None:
         self.quad_rows.append(QuadRow([(float(w), e) for w, e in terms], Expr.lift(rhs), name))
 
-    def add_cone(self, terms: list, rhs, name: str = "") -> None:
-        """``||(terms)||_2 <= rhs``."""
-        self.cone_rows.append(ConeRow([Expr.lift(e) for e in terms], Expr.lift(rhs), name))
+    def add_cone(self, terms: list, rhs, name: str = "", relaxation_only: bool = False) -> None:
+        """``||(terms)||_2 <= rhs`` (``relaxation_only``: see :class:`ConeRow`)."""
+        self.cone_rows.append(ConeRow([Expr.lift(e) for e in terms], Expr.lift(rhs), name, relaxation_only))
 
     # sizes ----------------------------------------------------------------------------
     @property

@@ -160,10 +160,16 @@ def to_scip(model, relax: bool = False):
         expr = pyscipopt.quicksum(w * (lin(e) + e.const) * (lin(e) + e.const) for w, e in q.terms)
         s.addCons(ExprCons(expr - lin(q.rhs), rhs=q.rhs.const), name=q.name or f"q{i}")
     for i, q in enumerate(model.cone_rows):
-        # ||e|| <= rhs as sqrt(sum e_i^2) <= rhs: SCIP's second-order cone handler (nlhdlr_soc)
-        # recognises this form and separates it by tangents
+        if q.relaxation_only and not relax:
+            # in the branch and bound SCIP's outer approximation of thousands of such cones
+            # stalls at the root (product-gcs on the test map quad: no second node in 60 s,
+            # against 6.6 s to the optimum without them); they cut off no plan
+            continue
+        # ||e|| <= rhs as sqrt(sum e_i^2) <= rhs, which SCIP's second-order cone handler
+        # (nlhdlr_soc) recognises; the squared form sum e_i^2 <= rhs^2 would hold only to the
+        # square root of the feasibility tolerance where rhs is 0 (|e| up to 1e-4 at 1e-8)
         norm = pyscipopt.sqrt(pyscipopt.quicksum((lin(e) + e.const) * (lin(e) + e.const) for e in q.terms))
-        s.addCons(ExprCons(norm - lin(q.rhs), rhs=q.rhs.const), name=q.name or f"c{i}")
+        s.addCons(norm - lin(q.rhs) <= q.rhs.const, name=q.name or f"c{i}")
     s.setObjective(lin(model.objective), "minimize")
     if model.objective.const:
         s.addObjoffset(model.objective.const)

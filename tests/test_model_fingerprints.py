@@ -49,7 +49,7 @@ def fingerprint(model) -> dict:
     for q in model.quad_rows:
         h.update(repr(("q", q.name, [(w, _expr(e)) for w, e in q.terms], _expr(q.rhs))).encode())
     for c in model.cone_rows:
-        h.update(repr(("c", c.name, [_expr(e) for e in c.terms], _expr(c.rhs))).encode())
+        h.update(repr(("c", c.name, [_expr(e) for e in c.terms], _expr(c.rhs), c.relaxation_only)).encode())
     h.update(repr(("objective", _expr(model.objective))).encode())
     return {"vars": model.n_vars, "binaries": model.binaries, "rows": len(model.rows),
             "quad_rows": len(model.quad_rows), "hash": h.hexdigest()}
