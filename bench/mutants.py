@@ -7,8 +7,10 @@ every formula, or the check itself is broken.
 The bugs are faults an encoding or a lever could really have: an OR of ``direct-tight``
 without its upper row (z <= sum x), weak X read as false at the last position in the direct
 encodings, the product's final acceptance ignored, ``prune`` twice too aggressive, and
-``theta``'s heading range ten times too narrow. The last two change the shared footstep model,
-so only a comparison with an independent formulation (the reference row) can see them.
+``theta``'s heading range ten times too narrow. These last two change the shared footstep
+model, so only a comparison with an independent formulation (the reference row) can see them.
+Two more are faults of ``product-gcs``: its automaton's acceptance ignored, and its graph cut
+loose from H.
 """
 from __future__ import annotations
 
@@ -53,6 +55,12 @@ MUTANTS = {m.name: m for m in (
              'm.eq(fm.x[k], sum_exprs(us[:1]), f"hull_x[{k}]")'),)),
     Mutant("log-no-off-rows", "log without the rows of each bit's 0 side (codes no longer exclusive)",
            (("encodings/levers/log.py", "1 - w,\n", "1.0 + 0 * w,\n"),)),
+    Mutant("gcs-no-final", "product-gcs ignores the automaton's acceptance (every state may end the path)",
+           (("automata/product_gcs.py", "if t not in Z[k] or (k == N - 1 and not aut.final_ok(t, a)):",
+             "if False:"),)),
+    Mutant("gcs-h-unlinked", "product-gcs's graph no longer tied to H (the path's letters are not the plan's regions)",
+           (("automata/product_gcs.py", 'm.eq(fm.atom(r, k), sum_exprs(f for v, f in flow.items() if v[0][0] == r), f"gH[{r},{k}]")',
+             'pass'),)),
     Mutant("theta-tenth", "theta's upper range cut to a tenth of what the turning rows allow",
            (("encodings/levers/theta.py", "min(hi, t1 + (k - 1) * sc.max_turn)", "min(hi, t1 + (k - 1) * sc.max_turn / 10)"),)),
 )}
