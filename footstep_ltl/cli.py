@@ -693,6 +693,30 @@ def cmd_report(args) -> int:
     return EXIT_PROVEN
 
 
+def cmd_gcs_bounds(args) -> int:
+    """product-gcs's relaxation bound on every instance of a saved table, beside the table's
+    optimum and relaxation bounds; a CSV to --out and the summary to stdout."""
+    from tqdm import tqdm
+    from .bench.gcs_bounds import gcs_bounds, instances, summary
+    from .bench.table import read_checked
+    if args.out:
+        check_output(args.out, "out", (".csv",))
+    df = read_checked(args.table)
+    try:
+        n = len(instances(df))
+    except InputError as exc:
+        raise InputError(f"{args.table}: {exc.message}") from None
+    with tqdm(total=n, disable=args.quiet or not sys.stderr.isatty(), unit="instance") as bar:
+        out = gcs_bounds(df, args.time_limit, bar.update)
+    print(summary(out))
+    if args.out:
+        from pathlib import Path
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        out.to_csv(args.out, index=False)
+        print(f"wrote {args.out}")
+    return 0
+
+
 def cmd_field(args) -> int:
     """The field's claims (LNF against the Logic Tree, hull and log against big-M) from a
     saved table that ran them side by side; Markdown to stdout, and to --out."""
@@ -863,6 +887,14 @@ def build_parser() -> argparse.ArgumentParser:
     af.add_argument("--held-out", metavar="TABLE", help="also time the trees fitted here, and auto's shipped "
                     "ones, on this table's runs (instances they were not fitted on)")
     af.set_defaults(func=cmd_auto_fit)
+
+    gb = sub.add_parser("gcs-bounds", help="product-gcs's relaxation bound (the gcs method's) on every instance "
+                        "of a saved table, beside its optimum and its rows' relaxation bounds")
+    gb.add_argument("table")
+    gb.add_argument("--out", help="CSV of the bounds, one row per instance")
+    gb.add_argument("--time-limit", type=_positive("--time-limit"), default=None, help="seconds of Clarabel per instance")
+    gb.add_argument("--quiet", action="store_true", help="no progress bar")
+    gb.set_defaults(func=cmd_gcs_bounds)
 
     fd = sub.add_parser("field", help="the field's claims (LNF, hull, log) tested on a saved table (no solver needed)")
     fd.add_argument("table")

@@ -118,3 +118,22 @@ def test_solve_method_gcs_on_the_command_line(capsys):
     assert main(["solve", str(DATA / "quad-fixed.toml"), "--method", "gcs", "--warm-start", "on"]) == 2
     err = capsys.readouterr().err
     assert "--method gcs" in err and "Traceback" not in err
+
+
+def test_gcs_bounds_of_a_table_sit_between_the_relaxations_and_the_optimum(tmp_path):
+    import pandas as pd
+    from footstep_ltl.bench.gcs_bounds import gcs_bounds, instances, summary
+    sc = load(DATA / "quad-fixed.toml")
+    rows = []
+    for enc in ("direct", "direct-tight"):
+        r = api.solve(sc, encoding=enc, warm_start="off")
+        rows.append({**r, "instance_digest": "q", "case": "quad-fixed", "scenario_data": sc.to_dict()})
+    df = pd.DataFrame(rows)
+    out = gcs_bounds(df)
+    assert len(out) == 1 and out.gcs_status.iloc[0] == "Solved"
+    o = out.iloc[0]
+    assert o.relaxation_direct <= o.gcs_bound <= o.optimum * (1 + 1e-7)
+    assert 0 <= o.gcs_gap < o.best_other_gap
+    assert "1 instances, 1 with a bound Clarabel calls solved" in summary(out)
+    with pytest.raises(Exception, match="relaxation_bound"):
+        instances(df.drop(columns=["relaxation_bound"]))
