@@ -135,19 +135,30 @@ class ProductGCSEncoding(Encoding):
                     lay.extend((a, q, t) for q in range(len(secs[k])))
             layers.append(lay)
 
-        def edge_ok(k, u, v):
-            (a, q, t), (b, p, s) = u, v
-            if s not in aut.succ(t, b):
-                return False
-            if k + 1 >= 2 and not near[(a[0], b[0])]:
-                return False
-            if free:
-                su, sv = secs[k][q], secs[k + 1][p]
-                if su.hi + sc.max_turn < sv.lo - ROUNDING_EPS or sv.hi + sc.max_turn < su.lo - ROUNDING_EPS:
-                    return False
-            return True
+        def turns(k, q, p):
+            if not free:
+                return True
+            su, sv = secs[k][q], secs[k + 1][p]
+            return not (su.hi + sc.max_turn < sv.lo - ROUNDING_EPS or sv.hi + sc.max_turn < su.lo - ROUNDING_EPS)
 
-        edges = [[(u, v) for u in layers[k] for v in layers[k + 1] if edge_ok(k, u, v)] for k in range(N - 1)]
+        # edges by successor (never all pairs of two layers), counted against the cap as made
+        edges, made = [], 0
+        for k in range(N - 1):
+            nxt = set(layers[k + 1])
+            es = []
+            for u in layers[k]:
+                a, q, t = u
+                for b in letters:
+                    if k + 1 >= 2 and not near[(a[0], b[0])]:
+                        continue
+                    for s in aut.succ(t, b):
+                        for p in range(len(secs[k + 1])):
+                            if (b, p, s) in nxt and turns(k, q, p):
+                                es.append((u, (b, p, s)))
+                if made + len(es) > MAX_EDGES:
+                    raise EncodingTooLarge(f"the graph of convex sets passes {MAX_EDGES} edges")
+            made += len(es)
+            edges.append(es)
         # ... and backward: vertices that reach an accepting vertex of layer N-1
         alive = [set() for _ in range(N)]
         alive[N - 1] = set(layers[N - 1])
