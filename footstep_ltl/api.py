@@ -358,7 +358,11 @@ def _from_certificate(inst: Instance, solver: str, time_limit, settings, cert, s
                            gap=cert.gap, nodes=0, values=cert.values, solver="gcs",
                            solver_version=f"{ENCODINGS[gcs.ENCODING].name} relaxation by clarabel",
                            message="certified by the graph of convex sets' relaxation")
-    res = _solve_from(inst, solver, time_limit, settings, cert if cert.values is not None else None, seed)
+    if cert.values is not None:
+        res = _solve_from(inst, solver, time_limit, settings, cert, seed)
+    else:  # no plan to start from: the solver gets what the stage left of the limit
+        left = None if time_limit is None else max(0.01, time_limit - cert.seconds)
+        res = _solve_from(inst, solver, left, settings, None, seed)
     if cert.bound is not None and cert.relaxation_status == "Solved" and res.objective is not None:
         if res.dual_bound is None or cert.bound > res.dual_bound:
             res.dual_bound = cert.bound

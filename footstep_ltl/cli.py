@@ -181,7 +181,8 @@ def cmd_solve(args) -> int:
                   f"{_fmt(row.get('gcs_relaxation_seconds'), '.2f')} s), best rounded plan "
                   f"{_fmt(row.get('gcs_objective'), '.6f')} ({row.get('gcs_plans')} of {row.get('gcs_candidates')} "
                   f"paths verified), gap {_fmt(row.get('gcs_gap'), '.2e')}, "
-                  + ("certified" if row.get("gcs_certified") else "not certified: the solver went on from the plan")
+                  + ("certified" if row.get("gcs_certified") else "not certified: the solver went on from "
+                     + ("the plan" if row.get("gcs_objective") is not None else "no plan"))
                   + (f"; {row['gcs_message']}" if row.get("gcs_message") else ""))
         elif row.get("warmstart_seconds") is not None:
             print(f"warm start {_fmt(row.get('warmstart_objective'), '.6f')} "
