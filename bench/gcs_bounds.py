@@ -54,21 +54,28 @@ def bound(scenario_data, semantics: str, time_limit: float | None = None) -> dic
             "gcs_seconds": res.solve_seconds, "gcs_edges": inst.facts.get("gcs_edges")}
 
 
+def each_bound(inst: pd.DataFrame, time_limit: float | None = None):
+    """One finished row per instance of :func:`instances`, as it is done (so that an
+    interrupted run keeps the rows it finished), with every gap."""
+    others = [c for c in inst.columns if c.startswith("relaxation_")]
+    for _, r in inst.iterrows():
+        row = {k: v for k, v in r.items() if k != "scenario_data"}
+        row.update(bound(r["scenario_data"], r["semantics"], time_limit))
+        vals = [row[c] for c in others if row.get(c) is not None and not math.isnan(row[c])]
+        row["best_other_bound"] = max(vals) if vals else None
+        row["gcs_gap"] = relative_gap(row["optimum"], row["gcs_bound"])
+        row["best_other_gap"] = relative_gap(row["optimum"], row["best_other_bound"])
+        yield row
+
+
 def gcs_bounds(df: pd.DataFrame, time_limit: float | None = None, progress=None) -> pd.DataFrame:
     """:func:`instances` of the table with product-gcs's bound and every gap."""
-    inst = instances(df)
     rows = []
-    for _, r in inst.iterrows():
-        b = bound(r["scenario_data"], r["semantics"], time_limit)
-        rows.append(b)
+    for row in each_bound(instances(df), time_limit):
+        rows.append(row)
         if progress:
             progress(1)
-    out = pd.concat([inst.drop(columns=["scenario_data"]), pd.DataFrame(rows, index=inst.index)], axis=1)
-    others = [c for c in out.columns if c.startswith("relaxation_")]
-    out["best_other_bound"] = out[others].max(axis=1, skipna=True) if others else math.nan
-    out["gcs_gap"] = [relative_gap(o, b) for o, b in zip(out.optimum, out.gcs_bound)]
-    out["best_other_gap"] = [relative_gap(o, b) for o, b in zip(out.optimum, out.best_other_bound)]
-    return out
+    return pd.DataFrame(rows)
 
 
 def summary(out: pd.DataFrame) -> str:

@@ -9,8 +9,8 @@ without its upper row (z <= sum x), weak X read as false at the last position in
 encodings, the product's final acceptance ignored, ``prune`` twice too aggressive, and
 ``theta``'s heading range ten times too narrow. These last two change the shared footstep
 model, so only a comparison with an independent formulation (the reference row) can see them.
-Two more are faults of ``product-gcs``: its automaton's acceptance ignored, and its graph cut
-loose from H.
+Two more are faults of ``product-gcs``: its automaton's acceptance ignored, and its
+automaton moved on the wrong footstep's letter.
 """
 from __future__ import annotations
 
@@ -58,9 +58,8 @@ MUTANTS = {m.name: m for m in (
     Mutant("gcs-no-final", "product-gcs ignores the automaton's acceptance (every state may end the path)",
            (("automata/product_gcs.py", "if t not in Z[k] or (k == N - 1 and not aut.final_ok(t, a)):",
              "if False:"),)),
-    Mutant("gcs-h-unlinked", "product-gcs's graph no longer tied to H (the path's letters are not the plan's regions)",
-           (("automata/product_gcs.py", 'm.eq(fm.atom(r, k), sum_exprs(f for v, f in flow.items() if v[0][0] == r), f"gH[{r},{k}]")',
-             'pass'),)),
+    Mutant("gcs-letter-shift", "product-gcs moves the automaton on the tail's letter, not the head's (off by one position)",
+           (("automata/product_gcs.py", "for s in aut.succ(t, b):", "for s in aut.succ(t, a):"),)),
     Mutant("theta-tenth", "theta's upper range cut to a tenth of what the turning rows allow",
            (("encodings/levers/theta.py", "min(hi, t1 + (k - 1) * sc.max_turn)", "min(hi, t1 + (k - 1) * sc.max_turn / 10)"),)),
 )}

@@ -698,22 +698,29 @@ def cmd_gcs_bounds(args) -> int:
     """product-gcs's relaxation bound on every instance of a saved table, beside the table's
     optimum and relaxation bounds; a CSV to --out and the summary to stdout."""
     from tqdm import tqdm
-    from .bench.gcs_bounds import gcs_bounds, instances, summary
+    from pathlib import Path
+    import pandas as pd
+    from .bench.gcs_bounds import each_bound, instances, summary
     from .bench.table import read_checked
     if args.out:
         check_output(args.out, "out", (".csv",))
     df = read_checked(args.table)
     try:
-        n = len(instances(df))
+        todo = instances(df)
     except InputError as exc:
         raise InputError(f"{args.table}: {exc.message}") from None
-    with tqdm(total=n, disable=args.quiet or not sys.stderr.isatty(), unit="instance") as bar:
-        out = gcs_bounds(df, args.time_limit, bar.update)
-    print(summary(out))
-    if args.out:
-        from pathlib import Path
+    rows = []
+    if args.out:  # each instance's row is appended as it finishes: an interrupted run keeps them
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        out.to_csv(args.out, index=False)
+        Path(args.out).unlink(missing_ok=True)
+    with tqdm(total=len(todo), disable=args.quiet or not sys.stderr.isatty(), unit="instance") as bar:
+        for row in each_bound(todo, args.time_limit):
+            rows.append(row)
+            if args.out:
+                pd.DataFrame([row]).to_csv(args.out, mode="a", header=len(rows) == 1, index=False)
+            bar.update(1)
+    print(summary(pd.DataFrame(rows)))
+    if args.out:
         print(f"wrote {args.out}")
     return 0
 
