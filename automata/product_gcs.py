@@ -96,8 +96,9 @@ class ProductGCSEncoding(Encoding):
 
     name = "product-gcs"
     group = "gcs"
-    #: not in the default lists: SCIP on its mixed-integer form is slower than on the others
-    #: (docs/encoding-study.md); the ``gcs`` method uses its relaxation
+    #: not in the default lists: SCIP's branch and bound on it is far slower than on the others
+    #: (on the campaign slice 71 of 200 formulas reach the 60 s limit, none for ``direct``);
+    #: the ``gcs`` method uses its relaxation
     default = False
 
     def encode(self, fm, formula, translate_time_limit=DEFAULT_TRANSLATE_LIMIT, semantics="ltlf",

@@ -84,7 +84,7 @@ def summary(out: pd.DataFrame) -> str:
     lines = [f"{len(out)} instances, {len(ok)} with a bound Clarabel calls solved"]
     if len(ok):
         g, o = ok.gcs_gap.astype(float), ok.best_other_gap.astype(float)
-        closed = [1 - a / b for a, b in zip(g, o) if b and b > 0]
+        closed = [1 - a / b for a, b in zip(g, o) if b and b > RELAXATION_BOUND_RTOL]
         lines.append(f"gcs gap: median {g.median():.4f}, max {g.max():.4f}; best other relaxation's gap: "
                      f"median {o.median():.4f}, max {o.max():.4f}")
         eq = RELAXATION_BOUND_RTOL
@@ -94,5 +94,5 @@ def summary(out: pd.DataFrame) -> str:
         if closed:
             s = pd.Series(closed)
             lines.append(f"share of the best other gap closed: median {s.median():.3f}, mean {s.mean():.3f} "
-                         f"(over the {len(s)} instances with a positive gap)")
+                         f"(over the {len(s)} instances whose best other gap is above {RELAXATION_BOUND_RTOL:g})")
     return "\n".join(lines)
