@@ -44,6 +44,23 @@ def unrolled_states(aut, N: int) -> list[set[int]]:
     return [f & b for f, b in zip(fwd, bwd)]
 
 
+def unrolled_automaton(fm, formula, translate_time_limit, semantics):
+    """(letters, Spot's automaton over them, Z_k per position) of ``formula`` on ``fm``: the
+    automaton side every product encoding starts from."""
+    letters = fl.alphabet(fm.scenario.region_names, formula)
+    aut = translate(formula, letters, time_limit=translate_time_limit, semantics=semantics)
+    return letters, aut, unrolled_states(aut, fm.N)
+
+
+def automaton_facts(aut) -> dict:
+    """The translation's facts for the tables (sizes, time, cache hit, determinism)."""
+    return {"automaton_states": aut.n_states, "automaton_transitions": aut.n_transitions,
+            "translate_seconds": aut.translate_seconds, "spot_states": aut.spot_states,
+            "translation_cached": aut.info.get("cached", False),
+            "translate_wall_seconds": aut.info.get("wall_seconds", 0.0),
+            "deterministic": aut.deterministic}
+
+
 @ENCODINGS.register
 class ProductEncoding(Encoding):
     """``product``: the automaton's run as binary flow variables coupled to H."""
@@ -55,9 +72,7 @@ class ProductEncoding(Encoding):
     def encode(self, fm, formula, translate_time_limit=DEFAULT_TRANSLATE_LIMIT, semantics="ltlf",
                **options) -> dict:
         m, N = fm.model, fm.N
-        letters = fl.alphabet(fm.scenario.region_names, formula)
-        aut = translate(formula, letters, time_limit=translate_time_limit, semantics=semantics)
-        Z = unrolled_states(aut, N)
+        letters, aut, Z = unrolled_automaton(fm, formula, translate_time_limit, semantics)
         # a relaxed flow is exact only when the automaton is deterministic
         vt = "B" if (self.binary or not aut.deterministic) else "C"
         z = {(k, q): m.add_var(f"z[{k},{q}]", vt, 0.0, 1.0, self.group) for k in range(N) for q in sorted(Z[k])}
@@ -83,8 +98,4 @@ class ProductEncoding(Encoding):
             prev = {q: z[(k, q)] for q in sorted(Z[k])}
         if not prev:  # no accepting run of length N: the flow cannot start
             m.eq(Expr.constant(0.0), 1.0, "no_accepting_run")
-        return {"automaton_states": aut.n_states, "automaton_transitions": aut.n_transitions,
-                "translate_seconds": aut.translate_seconds, "spot_states": aut.spot_states,
-                "translation_cached": aut.info.get("cached", False),
-                "translate_wall_seconds": aut.info.get("wall_seconds", 0.0),
-                "deterministic": aut.deterministic}
+        return automaton_facts(aut)

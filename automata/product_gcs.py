@@ -52,13 +52,12 @@ import math
 
 from .. import formula as fl
 from ..encodings.base import ENCODINGS, Encoding
-from ..encodings.geometry import THETA_RANGE, circle_offsets, foot, max_stride, sectors
+from ..encodings.geometry import THETA_RANGE, circle_offsets, distance_to_region, max_stride, sectors
 from ..encodings.model import Expr, sum_exprs
 from ..errors import EncodingTooLarge
 from ..limits import DEFAULT_TRANSLATE_LIMIT
 from ..tolerances import ROUNDING_EPS
-from .product import unrolled_states
-from .translate import translate
+from .product import automaton_facts, unrolled_automaton
 
 #: the graph's size cap: past this many edges no model is built (a size limit, not an answer)
 MAX_EDGES = 60_000
@@ -68,7 +67,6 @@ def polygons_distance(p, q) -> float:
     """Euclidean distance between two convex polygons (0 when they meet): separated iff some
     edge normal of either separates them (the separating axis theorem); then the distance is
     attained between a vertex of one and an edge of the other."""
-    from ..encodings.geometry import distance_to_region
     for poly in (p, q):
         for a, b in zip(poly.A, poly.b):
             if min(a[0] * x + a[1] * y for x, y in (q.vertices if poly is p else p.vertices)) > b + ROUNDING_EPS:
@@ -104,9 +102,7 @@ class ProductGCSEncoding(Encoding):
     def encode(self, fm, formula, translate_time_limit=DEFAULT_TRANSLATE_LIMIT, semantics="ltlf",
                **options) -> dict:
         sc, m, N = fm.scenario, fm.model, fm.N
-        letters = fl.alphabet(sc.region_names, formula)
-        aut = translate(formula, letters, time_limit=translate_time_limit, semantics=semantics)
-        Z = unrolled_states(aut, N)
+        letters, aut, Z = unrolled_automaton(fm, formula, translate_time_limit, semantics)
         regions = {r.name: r for r in sc.regions}
         free = not fm.fixed_heading
         secs = [layer_sectors(fm, k) for k in range(N)]
@@ -169,14 +165,7 @@ class ProductGCSEncoding(Encoding):
         for k in range(1, N):
             edges[k - 1] = [(u, v) for u, v in edges[k - 1] if u in alive[k - 1]]
             alive[k] = {v for _, v in edges[k - 1]}
-        n_edges = sum(len(es) for es in edges)
-        if n_edges > MAX_EDGES:
-            raise EncodingTooLarge(f"the graph of convex sets passes {MAX_EDGES} edges ({n_edges})")
-        facts = {"automaton_states": aut.n_states, "automaton_transitions": aut.n_transitions,
-                 "translate_seconds": aut.translate_seconds, "spot_states": aut.spot_states,
-                 "translation_cached": aut.info.get("cached", False),
-                 "translate_wall_seconds": aut.info.get("wall_seconds", 0.0),
-                 "deterministic": aut.deterministic, "gcs_edges": n_edges,
+        facts = {**automaton_facts(aut), "gcs_edges": sum(len(es) for es in edges),
                  "gcs_vertices": sum(len(a) for a in alive)}
         if N < 2 or not alive[0]:
             m.eq(Expr.constant(0.0), 1.0, "no_accepting_path")
@@ -196,12 +185,10 @@ class ProductGCSEncoding(Encoding):
         pose = [(fm.x[k], fm.y[k], fm.theta[k])[:dims] for k in range(N)]
         phi = []  # per layer: {vertex: its flow}
         for k in range(N):
-            ins = [(e, y) for e, y in Y[k - 1].items()] if k > 0 else []
-            outs = [(e, y) for e, y in Y[k].items()] if k < N - 1 else []
             into, out_of = {}, {}
-            for e, _ in ins:
+            for e in (Y[k - 1] if k > 0 else ()):
                 into.setdefault(e[1], []).append(e)
-            for e, _ in outs:
+            for e in (Y[k] if k < N - 1 else ()):
                 out_of.setdefault(e[0], []).append(e)
             flow, points = {}, {}
             for i, v in enumerate(sorted(alive[k])):

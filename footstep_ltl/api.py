@@ -356,7 +356,7 @@ def _from_certificate(inst: Instance, solver: str, time_limit, settings, cert, s
     if cert.certified:
         return SolveResult(status=Status.OPTIMAL, objective=cert.objective, dual_bound=cert.bound,
                            gap=cert.gap, nodes=0, values=cert.values, solver="gcs",
-                           solver_version=f"{ENCODINGS[gcs.ENCODING].name} relaxation by clarabel",
+                           solver_version=f"{gcs.ENCODING} relaxation by clarabel",
                            message="certified by the graph of convex sets' relaxation")
     if cert.values is not None:
         res = _solve_from(inst, solver, time_limit, settings, cert, seed)

@@ -26,6 +26,7 @@ import time
 from . import formula as fl
 from . import solvers
 from .errors import EncodingTooLarge, TranslationTimeout
+from .polish import _footstep_model, _solve_fixed
 from .solvers import Status
 from .solvers.base import relative_gap
 from .timelimit import cpu_seconds
@@ -88,9 +89,7 @@ def rounded_paths(graph: dict, values, rounds: int = ROUNDINGS, seed: int = 0) -
     for k, es in enumerate(flows):
         for e, y in es.items():
             out[k].setdefault(e[0], []).append((e[1], max(0.0, y.value(values))))
-    starts = {}
-    for v, succ in out[0].items() if out else ():
-        starts[v] = sum(w for _, w in succ)
+    starts = {v: sum(w for _, w in succ) for v, succ in (out[0].items() if out else ())}
     rng = random.Random(seed)
     found: list[tuple] = []
 
@@ -148,7 +147,6 @@ def _plan_of(scenario, formulation, fix, formula, semantics):
     every encoding's model starts with), verified, or None: the footstep model alone, its
     binaries fixed, solved by Clarabel (by SCIP when binaries are left: the feet under
     contact ordering)."""
-    from .polish import _footstep_model, _solve_fixed
     fm = _footstep_model(scenario, formulation)
     fixed = fm.model.fixed(fix)
     if fixed.binaries > sum(1 for i in fix if fm.model.vtype[i] == "B"):  # feet left free
@@ -213,7 +211,6 @@ def certify(inst, build, solver: str, time_limit: float | None, settings=None, s
         out.rounded_objective = best[0]
         # the plan as a solution of the run's own model: its footstep binaries fixed, the rest
         # (the encoding's indicators, the poses) solved by the run's solver
-        from .polish import _footstep_model
         names = _footstep_model(inst.scenario, inst.formulation).model.names
         if inst.model.names[:len(names)] != names:
             out.message = f"the {inst.encoding} model does not start with the footstep model"
