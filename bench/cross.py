@@ -29,7 +29,7 @@ from ..formula import atoms, to_text
 from ..solvers import DEFAULT_SOLVER, Status
 from ..inputs import read_text_input
 from ..limits import MAX_SEED
-from .harness import _progress, _raise_if, ctrl_c_flag, execute, finished_futures, process_pool
+from .executor import ctrl_c_flag, executed, local_portfolios, progress_bar
 from .runs import Run
 from .table import appender, done_keys, key_rows, prepare, read
 
@@ -152,11 +152,6 @@ def entry_formulas(entry: dict) -> list[str]:
     return random_formulas(props, entry["random"], entry["seed"], tuple(entry["size"]))
 
 
-def run_group(runs: list[Run]) -> list[dict]:
-    """The runs of one formula (top-level, so worker processes can call it)."""
-    return [execute(r) for r in runs]
-
-
 def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15), encodings=None,
           formulation=DEFAULT_FORMULATION, solver=DEFAULT_SOLVER, time_limit=None, out=None,
           quiet=False, formulas=None, semantics="ltlf", jobs: int = 1, resume: bool = False,
@@ -164,7 +159,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
           fresh: bool = True, part: tuple[int, int] | None = None, overwrite: bool = False,
           warm_start: str = "auto", solver_seed: int | None = None,
           reference: str | None = api.REFERENCE_FORMULATION, goal_seed: int | None = None,
-          configurations=None) -> dict:
+          configurations=None, cluster: str | None = None) -> dict:
     """Run the cross-check with ``encodings`` (default: every registered one) on ``formulas``
     (default: ``k`` random ones from ``seed``; with ``part`` = (first, end), only those of
     index first <= i < end, named by their index in the whole list); returns {'rows', 'disagreements', 'counts',
@@ -180,7 +175,9 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
     "ENCODING/FORMULATION", as compare names its rows) those are run in place of
     ``encodings`` in ``formulation``: so levers can be cross-checked beside encodings. The
     result's 'diversity' counts the distinct optimal traces and discrete plans the check
-    compared."""
+    compared. The runs go through the executor bench uses (:func:`executor.executed`): in
+    this process, on ``jobs`` local processes, or on the Dask scheduler at ``cluster``; a
+    formula's rows are judged and written once all its runs are back."""
     encodings = api.default_encodings() if encodings is None else list(encodings)
     for e in encodings:
         api.check_encoding(e)
@@ -220,9 +217,19 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
             todo.append((i, missing, done))
         else:
             _tally(state, formulas[i], done)
-    bar = _progress(len(todo), quiet)
+    runs = [r for _, missing, _ in todo for r in missing]
+    local_portfolios(runs, cluster, jobs)
+    slot = {id(r): (i, k) for i, missing, _ in todo for k, r in enumerate(missing)}
+    pending = {i: ([None] * len(missing), done) for i, missing, done in todo}
+    bar = progress_bar(len(todo), quiet)
     with ctrl_c_flag() as stop, contextlib.closing(bar):
-        for i, rows, done in _execute_groups(todo, jobs, stop):
+        for run, row in executed(runs, jobs, cluster, stop):
+            i, k = slot.pop(id(run))
+            rows, done = pending[i]
+            rows[k] = row  # in the order of the configurations, whatever order they finish in
+            if any(r is None for r in rows):
+                continue
+            del pending[i]
             v = api.agree(done + rows)
             for r in rows:
                 r.update(formula=formulas[i], agree=v.agree, verdict=v.verdict, problems=v.lines(),
@@ -233,21 +240,6 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
             bar.set_description_str(f"formula {i + 1}: {formulas[i][:40]}")
             bar.update(1)
     return {**state, "formulas": [formulas[i] for i in index], "diversity": diversity(state["rows"])}
-
-
-def _execute_groups(todo, jobs: int, stop):
-    """(index, new rows, rows already in the table) of each formula as it finishes; Ctrl-C's
-    flag ``stop`` (:func:`harness.ctrl_c_flag`) is looked at between polls."""
-    if jobs <= 1:
-        for i, missing, done in todo:
-            _raise_if(stop)
-            yield i, run_group(missing), done
-        return
-    with process_pool(jobs) as pool:  # Ctrl-C, or the caller stopped: no queued formula starts
-        futs = {pool.submit(run_group, missing): (i, done) for i, missing, done in todo}
-        for fut in finished_futures(futs, stop):
-            i, done = futs[fut]
-            yield i, fut.result(), done
 
 
 def _old_rows(out) -> dict:

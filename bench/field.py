@@ -245,17 +245,17 @@ def figures(df: pd.DataFrame, out) -> list:
     time against k per family and configuration, fixed heading): drawn from the table."""
     from pathlib import Path
     from matplotlib.ticker import MaxNLocator
-    from .figstyle import WIDTH, _save, plt
-    from .study import _families, _grid
+    from .figstyle import WIDTH, save_figure, plt
+    from .study import families_in, panel_grid
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     d = parse(df)
     d0 = _first_seed(d)
     paths = []
     fixed = d0[(d0["model"] == "fixed") & (d0["variant"] == "feasible")]
-    fams = _families(fixed)
+    fams = families_in(fixed)
     if len(fams) and "network_edges" in fixed.columns:
-        fig, axes = _grid(len(fams))
+        fig, axes = panel_grid(len(fams))
         for ax, fam in zip(axes.flat, fams):
             f = fixed[fixed["family"] == fam]
             lnf = f[f["config"] == "LNF"].groupby("k")["network_edges"].max()
@@ -274,7 +274,7 @@ def figures(df: pd.DataFrame, out) -> list:
         fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=6, frameon=False)
         fig.suptitle("LNF's network edges and the Logic Tree's rows against k (fixed heading)", fontsize=7)
         fig.tight_layout(rect=(0, 0.05, 1, 0.97))
-        paths += _save(fig, out, "field-network", layout=False)
+        paths += save_figure(fig, out, "field-network", layout=False)
     b = bounds(d)
     pairs = [p for p in PAIRS if f"relax_{p[0]}" in b and f"relax_{p[1]}" in b]
     if pairs:
@@ -294,10 +294,10 @@ def figures(df: pd.DataFrame, out) -> list:
         axes.flat[0].legend(fontsize=5)
         fig.suptitle("Continuous relaxation bounds per instance (above the diagonal: tighter)", fontsize=7)
         fig.tight_layout(rect=(0, 0, 1, 0.93))
-        paths += _save(fig, out, "field-bounds", layout=False)
+        paths += save_figure(fig, out, "field-bounds", layout=False)
     fixed_all = d0[d0["model"] == "fixed"]
     if len(fams):
-        fig, axes = _grid(len(fams))
+        fig, axes = panel_grid(len(fams))
         for ax, fam in zip(axes.flat, fams):
             f = fixed_all[fixed_all["family"] == fam]
             for j, conf in enumerate(CONFIGS):
@@ -316,5 +316,5 @@ def figures(df: pd.DataFrame, out) -> list:
         fig.legend(handles, labels, loc="lower center", ncol=6, fontsize=6, frameon=False)
         fig.suptitle("Median solve time against k (fixed heading, feasible and infeasible instances)", fontsize=7)
         fig.tight_layout(rect=(0, 0.05, 1, 0.97))
-        paths += _save(fig, out, "field-time", layout=False)
+        paths += save_figure(fig, out, "field-time", layout=False)
     return paths

@@ -17,16 +17,16 @@ plt.rcParams.update({"font.size": 7, "axes.labelsize": 7, "legend.fontsize": 6,
                      "xtick.labelsize": 6, "ytick.labelsize": 6, "axes.titlesize": 7})
 
 
-def _marker(encoding: str, order: list[str]) -> str:
+def encoding_marker(encoding: str, order: list[str]) -> str:
     return MARKERS[order.index(encoding) % len(MARKERS)] if encoding in order else "."
 
 
-def _encodings(df) -> list[str]:
+def table_encodings(df) -> list[str]:
     """The encodings in the order of the table (the harness runs them in registry order)."""
     return list(dict.fromkeys(df["encoding"].astype(str)))
 
 
-def _save(fig, out: Path, name: str, layout: bool = True) -> list[Path]:
+def save_figure(fig, out: Path, name: str, layout: bool = True) -> list[Path]:
     """``fig`` as ``out/name.png`` and ``.pdf`` (``layout``: tight, else as the caller laid it out)."""
     paths = []
     if layout:
@@ -40,7 +40,7 @@ def _save(fig, out: Path, name: str, layout: bool = True) -> list[Path]:
     return paths
 
 
-def _clock(df) -> str:
+def clock_label(df) -> str:
     """How the table's times count, for the axes: "CPU", "wall" or "CPU or wall" (its rows'
     ``clock``; a table written before the column existed was on SCIP's CPU clock)."""
     if "clock" in df.columns and not df["clock"].isna().any():  # with_configs read them already

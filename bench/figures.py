@@ -17,13 +17,13 @@ from ..status import Status  # noqa: E402
 from . import stats  # noqa: E402
 from .stats import with_configs  # noqa: E402
 from .table import read, read_checked, translation_charge  # noqa: E402
-from .figstyle import MARKERS, WIDTH, _clock, _encodings, _marker, _save  # noqa: E402,F401
+from .figstyle import MARKERS, WIDTH, clock_label, table_encodings, encoding_marker, save_figure  # noqa: E402,F401
 
 def _configs(df, order: list[str] | None = None) -> list[tuple[str, str]]:
     """The series of the figures: (configuration label, its encoding), in a stable order:
     encodings in table order, then configurations as they appear."""
     enc = df.groupby("config", sort=False)["encoding"].first()
-    order = order or _encodings(df)
+    order = order or table_encodings(df)
     seen = list(enc.index)
 
     def key(c):
@@ -40,7 +40,7 @@ def _finish(fig, ax, out, name, xlabel, ylabel, logx=False, logy=False):
     ax.set_ylabel(ylabel)
     ax.legend()
     ax.grid(alpha=0.3, which="both")
-    return _save(fig, out, name)
+    return save_figure(fig, out, name)
 
 
 def _series(df):
@@ -54,12 +54,12 @@ def _series(df):
 def _versus_horizon(df, out, column, name, ylabel, logy):
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
     series = _series(df)
-    order = _encodings(df)
+    order = table_encodings(df)
     for j, (fam, d0) in enumerate(series):
         for e, enc in _configs(d0, order):
             d = d0[d0["config"] == e].groupby("horizon")[column].median()
             label = e if len(series) == 1 else f"{e} ({fam})"
-            ax.plot(d.index, d.values, marker=_marker(enc, order), ms=3, lw=0.8,
+            ax.plot(d.index, d.values, marker=encoding_marker(enc, order), ms=3, lw=0.8,
                     ls=("-", "--", ":", "-.")[j % 4], label=label)
             if column == "solve_seconds":
                 lim = d0[(d0["config"] == e) & (d0["status"] == Status.TIME_LIMIT)]
@@ -72,7 +72,7 @@ def _versus_horizon(df, out, column, name, ylabel, logy):
 
 
 def time_vs_horizon(df, out):
-    return _versus_horizon(df, out, "solve_seconds", "time-vs-horizon", f"solve time (s, {_clock(df)}; x: time limit)", True)
+    return _versus_horizon(df, out, "solve_seconds", "time-vs-horizon", f"solve time (s, {clock_label(df)}; x: time limit)", True)
 
 
 def binaries_vs_horizon(df, out):
@@ -87,7 +87,7 @@ def cactus(df, out):
         if len(t):
             ax.step(t, np.arange(1, len(t) + 1), where="post", lw=0.9, label=e)
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    return _finish(fig, ax, out, "cactus", f"time limit (s, {_clock(df)})", "runs solved", logx=True)
+    return _finish(fig, ax, out, "cactus", f"time limit (s, {clock_label(df)})", "runs solved", logx=True)
 
 
 #: the clock's resolution: times below it count as it in the performance profile's ratios
@@ -112,7 +112,7 @@ def performance_profile(df, out):
         r = np.sort(ratio[e].dropna().to_numpy())
         xs = np.concatenate([[1.0], r, [top]])
         ys = np.concatenate([[0.0], np.arange(1, len(r) + 1), [len(r)]]) / len(ratio)
-        ax.step(xs, ys, where="post", lw=0.9, label=e, marker=_marker(enc, _encodings(df)), ms=2, markevery=[-1])
+        ax.step(xs, ys, where="post", lw=0.9, label=e, marker=encoding_marker(enc, table_encodings(df)), ms=2, markevery=[-1])
     ax.set_xscale("log", base=2)
     ax.set_ylim(0, 1.02)
     return _finish(fig, ax, out, "performance-profile", "tau: time within a factor of the fastest",
@@ -132,17 +132,17 @@ def variability(df, out):
         lim = ~d["status"].map(lambda s: Status(s).proven).to_numpy()
         for ax, col in zip(axes, ("solve_seconds", "nodes")):
             y = d[col].to_numpy(dtype=float)
-            ax.plot(x[~lim], y[~lim], _marker(enc, _encodings(df)), ms=2.5, ls="none", color=f"C{j}",
+            ax.plot(x[~lim], y[~lim], encoding_marker(enc, table_encodings(df)), ms=2.5, ls="none", color=f"C{j}",
                     label=e if col == "solve_seconds" else None, alpha=0.8)
             ax.plot(x[lim], y[lim], "x", ms=3, color=f"C{j}")
-    for ax, lab in zip(axes, (f"solve time (s, {_clock(df)})", "nodes")):
+    for ax, lab in zip(axes, (f"solve time (s, {clock_label(df)})", "nodes")):
         ax.set_yscale("log")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3, which="both", axis="y")
     axes[1].set_xticks(range(len(cases)), cases, rotation=35, ha="right")
     axes[0].legend(ncol=2, fontsize=5)
     axes[0].set_title("one point per seed (x: stopped at the time limit)")
-    return _save(fig, out, "variability")
+    return save_figure(fig, out, "variability")
 
 
 def _steps(trace, end):
@@ -175,7 +175,7 @@ def anytime_plots(df, out):
                     ax.step(ts, vs, where="post", ls=ls, lw=0.9, color=f"C{j}",
                             label=e if col == "incumbent_trace" else None)
         ax.set_title(f"{case}: incumbent (solid) and dual bound (dashed), seed 0")
-        paths += _finish(fig, ax, out, f"anytime-{case}", f"time (s, {_clock(df)})", "objective", logy=positive)
+        paths += _finish(fig, ax, out, f"anytime-{case}", f"time (s, {clock_label(df)})", "objective", logy=positive)
     return paths
 
 
@@ -197,9 +197,9 @@ def time_breakdown(df, out):
             bottom += d[col].to_numpy()
         ax.set_xticks(range(len(d)), d.index, rotation=35, ha="right")
         ax.set_title(case)
-        ax.set_ylabel(f"seconds ({_clock(df)})")
+        ax.set_ylabel(f"seconds ({clock_label(df)})")
     axes.flat[0].legend()
-    return _save(fig, out, "time-breakdown")
+    return save_figure(fig, out, "time-breakdown")
 
 
 def times_per_case(df, out):
@@ -215,15 +215,15 @@ def times_per_case(df, out):
         y = np.arange(len(cases)) + (j - 1.5) * 0.12
         t = d["solve_seconds"].clip(lower=0.01).to_numpy()
         full = np.array([c not in lim for c in cases])
-        ax.plot(t[full], y[full], _marker(enc, _encodings(df)), ms=3, ls="none", label=e, color=f"C{j}")
-        ax.plot(t[~full], y[~full], _marker(enc, _encodings(df)), ms=3, ls="none", mfc="none", color=f"C{j}")
+        ax.plot(t[full], y[full], encoding_marker(enc, table_encodings(df)), ms=3, ls="none", label=e, color=f"C{j}")
+        ax.plot(t[~full], y[~full], encoding_marker(enc, table_encodings(df)), ms=3, ls="none", mfc="none", color=f"C{j}")
     ax.set_yticks(range(len(cases)), cases, fontsize=5)
     ax.invert_yaxis()
     ax.set_xscale("log")
-    ax.set_xlabel(f"solve time (s, {_clock(df)}; hollow: time limit; under 0.01 s drawn at 0.01 s)")
+    ax.set_xlabel(f"solve time (s, {clock_label(df)}; hollow: time limit; under 0.01 s drawn at 0.01 s)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.6 / (0.6 + 0.13 * len(cases)) - 0.02), ncol=4, frameon=False)
     ax.grid(alpha=0.3, which="both", axis="x")
-    return _save(fig, out, "times-per-case")
+    return save_figure(fig, out, "times-per-case")
 
 
 def relaxation_gaps(df, out):
@@ -243,20 +243,20 @@ def relaxation_gaps(df, out):
     ax.set_ylabel("gap to optimum (relative)")
     ax.legend(ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=5, frameon=False)
     ax.grid(alpha=0.3, axis="y")
-    paths = _save(fig, out, "relaxation-gaps")
+    paths = save_figure(fig, out, "relaxation-gaps")
     fig, ax = plt.subplots(figsize=(WIDTH, 2.4))
-    order = _encodings(df)
+    order = table_encodings(df)
     for e, enc in configs:
         d = df[(df["config"] == e) & (df["status"] == Status.OPTIMAL)]
-        ax.plot(d["relaxation_gap"], d["solve_seconds"], _marker(enc, order), ms=4, label=e, alpha=0.8)
-        ax.plot(d["root_gap"], d["solve_seconds"], _marker(enc, order), ms=4, mfc="none", alpha=0.6,
+        ax.plot(d["relaxation_gap"], d["solve_seconds"], encoding_marker(enc, order), ms=4, label=e, alpha=0.8)
+        ax.plot(d["root_gap"], d["solve_seconds"], encoding_marker(enc, order), ms=4, mfc="none", alpha=0.6,
                 color=ax.lines[-1].get_color())
     ax.set_yscale("log")
     ax.set_xlabel("gap to optimum (filled: relaxation, hollow: root)")
-    ax.set_ylabel(f"solve time (s, {_clock(df)})")
+    ax.set_ylabel(f"solve time (s, {clock_label(df)})")
     ax.legend()
     ax.grid(alpha=0.3, which="both")
-    return paths + _save(fig, out, "time-vs-relaxation-gap")
+    return paths + save_figure(fig, out, "time-vs-relaxation-gap")
 
 
 def plans(df, out):
@@ -271,7 +271,7 @@ def plans(df, out):
         feet = r["feet"] if "feet" in r.index and isinstance(r["feet"], list) else None
         fig = draw_plan(sc, r["footsteps"], r["trace"], feet=feet,
                         title=f"{case}: {sc.mission_label or sc.formula}\n{r['encoding']}, cost {r['objective']:.4f} ({r['status']})")
-        paths += _save(fig, out, f"plan-{case}")
+        paths += save_figure(fig, out, f"plan-{case}")
     return paths
 
 

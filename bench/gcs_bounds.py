@@ -82,6 +82,10 @@ def summary(out: pd.DataFrame) -> str:
     """The findings in a few lines (solved bounds only)."""
     ok = out[out.gcs_status == "Solved"]
     lines = [f"{len(out)} instances, {len(ok)} with a bound Clarabel calls solved"]
+    bounded = out[pd.to_numeric(out.gcs_bound, errors="coerce").notna()]
+    above = bounded[bounded.gcs_gap.astype(float) < -RELAXATION_BOUND_RTOL]  # a bound is never above the optimum
+    lines.append(f"bound above the table's optimum (by more than {RELAXATION_BOUND_RTOL:g}, a disagreement) on "
+                 f"{len(above)} of the {len(bounded)} bounded" + (f": {', '.join(map(str, above.case))}" if len(above) else ""))
     if len(ok):
         g, o = ok.gcs_gap.astype(float), ok.best_other_gap.astype(float)
         closed = [1 - a / b for a, b in zip(g, o) if b and b > RELAXATION_BOUND_RTOL]

@@ -1,6 +1,7 @@
-"""The benchmark harness: suites (TOML data) expanded into runs, executed sequentially (default),
-in local processes (``--jobs``) or on a Dask distributed scheduler (``--cluster``), each
-finished row appended to the table at once.
+"""The benchmark harness: suites (TOML data) expanded into runs, executed by
+:mod:`.executor` (in this process, in local processes with ``--jobs``, or on a Dask
+distributed scheduler with ``--cluster``), each finished row appended to the table at once,
+and the verdicts of a table's groups of runs.
 
 A run is one (case, encoding, formulation, repeat): one solve of one instance, verified, with
 every figure of ``compare`` plus where and how it was measured.
@@ -9,22 +10,15 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass, field
-from functools import lru_cache
 import math
 from pathlib import Path
-import platform
-import signal
-import sys
-import threading
-import time
 import tomllib
-import traceback
 
 from .. import api
 from .. import solvers
 from .. import warmstart
 from ..encodings.footstep import DEFAULT_FORMULATION
-from ..errors import InfrastructureError, InputError, infrastructural
+from ..errors import InputError
 from ..inputs import read_text_input
 from ..scenario import from_dict, load
 from ..status import Status
@@ -32,11 +26,8 @@ from .generators import GENERATORS
 from .generators.base import as_list
 from . import schema
 from .runs import Run
-from .table import appender, done_keys, drop_status, machine, now
-
-#: the dialect of a suite's ``settings``: SCIP parameter names; they reach every backend that
-#: accepts this dialect, and no other
-SETTINGS_DIALECT = "scip"
+from .executor import SETTINGS_DIALECT, ctrl_c_flag, executed, local_portfolios, progress_bar
+from .table import appender, done_keys, drop_status
 
 
 def suite_dir() -> Path:
@@ -257,358 +248,28 @@ def _with_mission(sc, case: dict, where: str):
         raise InputError(f"{where}: {exc}") from None
 
 
-def _crashed(sc, run: Run, exc: Exception) -> dict:
-    """The row of a run whose solve raised: status error (or infra_error, for a failure of the
-    machine), the exception and where it was raised in the message, nothing else claimed. The
-    sweep goes on; the table and the exit code (an error row disagrees) show it."""
-    frame = traceback.extract_tb(exc.__traceback__)[-1]
-    where = f"{Path(frame.filename).name}:{frame.lineno}"
-    infra = infrastructural(exc)
-    return {**_failed(sc, run, Status.INFRA_ERROR if infra else Status.ERROR),
-            "message": f"{'infrastructure' if infra else 'internal'} error at {where}: "
-                       f"{type(exc).__name__}: {exc}"[:500]}
-
-
-def _failed(sc, run: Run, status: Status) -> dict:
-    """The result columns of a run that gave no answer."""
-    return {"scenario": sc.name, "formula": sc.formula, "mission": sc.mission_label,
-            "horizon": sc.horizon, "encoding": run.encoding, "formulation": run.formulation,
-            "solver": run.solver, "semantics": run.semantics, "warm_start": run.warm_start,
-            "solver_seed": run.solver_seed, "status": status, "objective": None,
-            "dual_bound": None, "gap": None, "trace": None, "trace_ok": False, "footsteps": None}
-
-
-def _meta(run: Run, start: str, where: dict, applied: bool | None) -> dict:
-    """The columns that say what was run, where (``where``: :func:`machine`) and how."""
-    meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat, "instance_digest": run.instance_digest,
-            **where}
-    meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
-                solver_seed=run.solver_seed, portfolio=run.portfolio, clock=run.clock,
-                solver_defaults=run.solver_defaults,
-                solver_name=run.solver, settings=str(run.settings or {}), settings_applied=applied,
-                scenario_data=run.scenario_data, command=run.command)
-    return meta
-
-
-def execute(run: Run) -> dict:
-    """One run: solve and verify; returns the table row. Top-level so processes and Dask
-    workers can call it."""
-    sc = from_dict(run.scenario_data, run.case)
-    start = now()
-    settings = run.settings or None
-    applied = True
-    if settings and not solvers.accepts_settings(run.solver, SETTINGS_DIALECT):
-        settings, applied = None, False  # SCIP parameters mean nothing to this backend: recorded
-    kwargs = dict(encoding=run.encoding, formulation=run.formulation, solver=run.solver,
-                  time_limit=run.time_limit, settings=settings, floor=run.floor, semantics=run.semantics,
-                  warm_start=run.warm_start, relaxation=run.relaxation)
-    try:
-        if run.portfolio:  # round s races seeds s*k .. s*k + k - 1: the rounds share no seed
-            from ..portfolio import race
-            k, s = run.portfolio, run.solver_seed or 0
-            row = {**race(sc, [s * k + i for i in range(k)], **kwargs), "solver_seed": run.solver_seed}
-        else:
-            row = api.solve(sc, seed=run.solver_seed, **kwargs)
-    except Exception as exc:  # noqa: BLE001 - one run's failure must not end a sweep
-        row = _crashed(sc, run, exc)
-    return {**_meta(run, start, machine(), applied), **row}
-
-
-def infra_row(run: Run, exc: BaseException) -> dict:
-    """The row of a run that never came back (its process or worker lost, its task refused),
-    made where the table is written: the machine it ran on is unknown."""
-    sc = from_dict(run.scenario_data, run.case)
-    where = dict.fromkeys(machine())
-    return {**_meta(run, now(), where, None), **_failed(sc, run, Status.INFRA_ERROR),
-            "message": f"infrastructure error: {type(exc).__name__}: {exc}"[:500]}
-
-
-class RemoteInfrastructureError(InfrastructureError):
-    """Raised by a Dask task whose run failed for the machine's sake, so that Dask retries it
-    (``retries``); carries the run's row for the table should every try fail."""
-
-    def __init__(self, message: str, row: dict):
-        super().__init__(message, row)
-        self.row = row
-
-    def __str__(self) -> str:
-        return self.args[0]
-
-
-#: every package a run's answer depends on (and Dask's own), as :func:`versions` names them
-VERSIONED = ("footstep-ltl", "spot", "scip", "python", "dask", "distributed", "cloudpickle")
-
-
-@lru_cache(maxsize=1)
-def versions() -> dict:
-    """This process's versions of :data:`VERSIONED`; a worker must have the client's."""
-    from importlib.metadata import PackageNotFoundError, version
-    import cloudpickle
-    import dask
-    import distributed
-    import spot
-    from ..solvers import scip
-    try:
-        project = version("footstep-ltl")
-    except PackageNotFoundError:  # a checkout on the path, not installed
-        project = None
-    return {"footstep-ltl": project, "spot": spot.version(), "scip": scip.version(),
-            "python": platform.python_version(), "dask": dask.__version__,
-            "distributed": distributed.__version__, "cloudpickle": cloudpickle.__version__}
-
-
-def _version_problem(theirs: dict, mine: dict) -> str | None:
-    for k in VERSIONED:
-        if theirs.get(k) != mine.get(k):
-            return f"has {k} {theirs.get(k) or '(none)'}, this client {mine.get(k)}"
-    return None
-
-
-def execute_remote(run: Run, expected: dict) -> dict:
-    """:func:`execute` on a Dask worker: a worker whose versions differ from ``expected`` (the
-    client's) runs nothing, and a failure of the machine is raised for Dask to retry."""
-    problem = _version_problem(versions(), expected)
-    if problem:
-        sc = from_dict(run.scenario_data, run.case)
-        row = {**_meta(run, now(), machine(), None), **_failed(sc, run, Status.INFRA_ERROR),
-               "message": f"infrastructure error: this worker {problem}"}
-    else:
-        row = execute(run)
-    if row["status"] == Status.INFRA_ERROR:
-        raise RemoteInfrastructureError(row["message"], row)
-    return row
-
-
-def _progress(total: int, quiet: bool):
-    from tqdm import tqdm
-    return tqdm(total=total, disable=quiet or not sys.stderr.isatty(), unit="run",
-                dynamic_ncols=True, file=sys.stderr)
-
-
-#: seconds to wait for a Dask scheduler to answer
-CLUSTER_TIMEOUT = 10
-#: seconds an interrupted run gives the Dask client to close (Dask's default is twice the
-#: connection timeout, and a user who pressed Ctrl-C waits for it)
-CLOSE_TIMEOUT = 5
-
-
-def check_cluster(address: str) -> None:
-    """Refuse a scheduler address that is malformed or does not answer, and a cluster whose
-    workers lack the client's versions (InputError, ``cluster``)."""
-    import re
-    if not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s/:]+(:\d{1,5})?|[^\s/:]+:\d{1,5}", address):
-        raise InputError(f"{address!r} is not a scheduler address (tcp://HOST:PORT)", "cluster")
-    try:
-        from dask.distributed import Client
-    except ImportError:
-        raise InputError("needs Dask distributed: pip install 'footstep-ltl[cluster]'", "cluster") from None
-    try:
-        client = Client(address, timeout=CLUSTER_TIMEOUT)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"no Dask scheduler answers at {address} within {CLUSTER_TIMEOUT} s "
-                         f"({exc.__class__.__name__})", "cluster") from None
-    with client:
-        check_workers(client)
-
-
-def check_workers(client) -> None:
-    """Every worker connected now has the client's :func:`versions` and imports the project;
-    InputError naming the first that does not. (Workers that join later are checked by each
-    task: :func:`execute_remote`.)"""
-    mine = versions()
-    for worker, theirs in sorted(client.run(versions, on_error="return").items()):
-        if isinstance(theirs, BaseException):  # Dask wraps an error of the worker's in Exception
-            why = str(theirs) if type(theirs) is Exception else f"{type(theirs).__name__}: {theirs}"
-            raise InputError(f"worker {worker} cannot run the project ({why})"[:300], "cluster")
-        problem = _version_problem(theirs, mine)
-        if problem:
-            raise InputError(f"worker {worker} {problem}: install the same versions on every worker",
-                             "cluster")
-
-
-#: Dask retries a run that failed for the machine's sake this many times (a run computes and
-#: writes nothing on its worker, so running it again is safe)
-RETRIES = 2
-
-
-def stop_pool(pool) -> None:
-    """Stop a process pool at once: cancel the queued runs and end the workers' current ones
-    (their results are dropped: a run is written only when it finished)."""
-    procs = list((getattr(pool, "_processes", None) or {}).values())  # shutdown forgets them
-    pool.shutdown(wait=False, cancel_futures=True)
-    for proc in procs:
-        if proc.is_alive():
-            proc.terminate()
-
-
-#: how often a loop that waits for runs looks whether Ctrl-C was pressed (s)
-POLL_SECONDS = 0.1
-
-
-@contextlib.contextmanager
-def ctrl_c_flag():
-    """An Event set by Ctrl-C (SIGINT) while the block runs, besides the KeyboardInterrupt.
-
-    Python raises KeyboardInterrupt wherever the main thread is when it handles the signal;
-    raised inside a finalizer (``__del__``, a weakref callback) it is printed as "Exception
-    ignored" and lost (Python's reference, ``object.__del__``). The flag is not lost, and the
-    loops that wait for runs look at it between polls. Where SIGINT is ignored, it stays
-    ignored; a handler installed by someone else runs first (it is chained), and the loops stop
-    on the flag all the same."""
-    stop = threading.Event()
-    old = signal.getsignal(signal.SIGINT)
-    if threading.current_thread() is not threading.main_thread() or not callable(old):
-        yield stop  # signals reach the main thread only; SIG_IGN and SIG_DFL stay as they are
-        return
-
-    def handler(signum, frame):
-        stop.set()
-        old(signum, frame)  # Python's default handler raises KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, handler)
-    try:
-        yield stop
-    finally:
-        signal.signal(signal.SIGINT, old)
-
-
-def _raise_if(stop: threading.Event) -> None:
-    if stop.is_set():
-        raise KeyboardInterrupt
-
-
-@contextlib.contextmanager
-def process_pool(jobs: int):
-    """A pool of ``jobs`` processes (concurrent.futures) that, left by an exception (Ctrl-C,
-    a failed run, a caller that stopped early), starts no queued run and ends the running ones
-    (:func:`stop_pool`), and otherwise waits for its workers to exit."""
-    from concurrent.futures import ProcessPoolExecutor
-    pool = ProcessPoolExecutor(jobs)
-    try:
-        yield pool
-    except BaseException:
-        stop_pool(pool)
-        raise
-    pool.shutdown()
-
-
-def finished_futures(futures, stop: threading.Event):
-    """Each of the ``futures`` (concurrent.futures) as it finishes; KeyboardInterrupt once
-    Ctrl-C's flag ``stop`` (:func:`ctrl_c_flag`) is set, looked at every POLL_SECONDS."""
-    from concurrent.futures import FIRST_COMPLETED, wait
-    pending = set(futures)
-    while pending:
-        finished, pending = wait(pending, POLL_SECONDS, FIRST_COMPLETED)
-        yield from finished
-        _raise_if(stop)
-
-
-def pooled_runs(runs: list[Run], jobs: int, stop: threading.Event, finish_future) -> None:
-    """The runs on a pool of ``jobs`` processes, each finished future to ``finish_future(run,
-    future)``, surviving a worker that dies (a solver that aborts the process, SIGABRT, or is
-    killed): the pool breaks and every unfinished run fails with BrokenProcessPool. The runs
-    that may have been in flight, the first ``jobs + 1`` unfinished in submission order (the
-    pool hands work out in that order, one ahead of its workers), then run each alone in a
-    fresh process, and the others go on in a fresh pool; a run whose lone process dies gets
-    its infrastructure row. So one run that kills its process costs its own row, not the
-    queue's (before, every queued run of the suite became an infrastructure error)."""
-    from concurrent.futures.process import BrokenProcessPool
-    queue, alone = list(runs), []
-    while queue or alone:
-        if alone:
-            batch, width = [alone.pop(0)], 1
-        else:
-            batch, queue, width = queue, [], jobs
-        with process_pool(width) as pool:
-            futs = {pool.submit(execute, r): r for r in batch}
-            lost = set()
-            for fut in finished_futures(futs, stop):
-                if width > 1 and isinstance(fut.exception(), BrokenProcessPool):
-                    lost.add(fut)
-                else:  # a row, or a lone run's process lost: its infrastructure row
-                    finish_future(futs[fut], fut)
-        broken = [r for f, r in futs.items() if f in lost]  # in submission order
-        alone += broken[:jobs + 1]
-        queue = broken[jobs + 1:] + queue
-
-
-def local_portfolios(runs: list[Run], cluster: str | None, jobs: int = 1) -> None:
-    """InputError when runs with a portfolio would go to a cluster (a race forks its members,
-    which a Dask worker, a daemonic process, may not) or run beside other runs (a race of k
-    seeds takes k cores; beside other runs its times would measure the contention)."""
-    if not any(r.portfolio for r in runs):
-        return
-    if cluster is not None:
-        raise InputError("portfolio: a race starts processes of its own, which a Dask worker may "
-                         "not; run a suite with portfolio cases on local processes", "cluster")
-    if jobs > 1:
-        raise InputError("portfolio: a race takes a core per seed; run a suite with portfolio cases "
-                         "one run at a time", "jobs")
-
-
 def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | None = None,
              resume: bool = False, quiet: bool = False) -> list[dict]:
-    """Execute runs, appending each finished row to ``out`` (here, in this process, whatever
-    ran them); returns the rows of this call. With ``resume`` the runs already in the table
-    are skipped, and those that failed for the machine's sake (infra_error) run again, their
-    old rows dropped."""
+    """Execute runs (:func:`executor.executed`), appending each finished row to ``out`` (here,
+    in this process, whatever ran them); returns the rows of this call. With ``resume`` the
+    runs already in the table are skipped, and those that failed for the machine's sake
+    (infra_error) run again, their old rows dropped."""
     table = appender(out)  # before any run: an --out that cannot be written is bad input
     if resume:
         drop_status(out, Status.INFRA_ERROR)
         have = done_keys(out)
         runs = [r for r in runs if r.key() not in have]
     local_portfolios(runs, cluster, jobs)
-    for r in runs:
-        r.jobs = jobs if cluster is None else f"dask:{cluster}"
     rows = []
-    bar = _progress(len(runs), quiet)
-
-    def finish(row):
-        table.append(row)
-        rows.append(row)
-        bar.set_postfix_str(f"{row['case']} {row['encoding']}: {row['status']}")
-        bar.update(1)
-
-    def finish_future(run, fut):
-        try:
-            row = fut.result()
-        except RemoteInfrastructureError as exc:  # every try failed on a worker
-            row = exc.row
-        except Exception as exc:  # noqa: BLE001 - the worker or process was lost, the task refused
-            row = infra_row(run, exc)
-        finish(row)
-
+    bar = progress_bar(len(runs), quiet)
     with ctrl_c_flag() as stop, contextlib.closing(bar):
-        if cluster is not None:
-            from dask.distributed import Client, as_completed
-            client = Client(cluster, timeout=CLUSTER_TIMEOUT)
-            try:
-                check_workers(client)
-                futures = client.map(execute_remote, runs, expected=versions(), pure=False,
-                                     retries=RETRIES)
-                of = dict(zip(futures, runs))
-                waiting = as_completed(futures)
-                while not waiting.is_empty():
-                    batch = waiting.next_batch(block=False)
-                    for fut in batch:
-                        finish_future(of[fut], fut)
-                    _raise_if(stop)
-                    if not batch:
-                        time.sleep(POLL_SECONDS)
-            except BaseException:  # Ctrl-C, or a cluster lost: the finished rows are on disk;
-                with contextlib.suppress(Exception):  # closing must not outlast a short bound
-                    client.close(timeout=CLOSE_TIMEOUT)
-                raise
-            client.close()
-        elif jobs > 1:
-            # Ctrl-C (here or in a worker): no queued run starts, none in flight is written,
-            # the finished rows are on disk
-            pooled_runs(runs, jobs, stop, finish_future)
-        else:
-            for r in runs:
-                _raise_if(stop)
-                bar.set_description_str(f"{r.case} {r.encoding}")
-                finish(execute(r))
+        # Ctrl-C (here or in a worker): no queued run starts, none in flight is written, the
+        # finished rows are on disk
+        for _, row in executed(runs, jobs, cluster, stop):
+            table.append(row)
+            rows.append(row)
+            bar.set_postfix_str(f"{row['case']} {row['encoding']}: {row['status']}")
+            bar.update(1)
     return rows
 
 

@@ -14,8 +14,8 @@ import shlex
 import pandas as pd
 
 from . import figures, stats
-from .figstyle import _clock
-from .summary import _fmt, statistics
+from .figstyle import clock_label
+from .summary import cell_text, statistics
 from .table import read
 
 #: the figures of a report, in order
@@ -50,7 +50,7 @@ def setup(raw: pd.DataFrame, table: str, command: str) -> list[str]:
              "`randomization/randomseedshift` and `randomization/permutationseed` to s and permutes "
              "constraints and variables); clock repeats: "
              f"{int(raw['repeat'].max()) + 1 if 'repeat' in raw.columns else 1}.",
-             f"- Time limit: {_one(raw, 'time_limit')} s ({_clock(raw)} time: SCIP's `timing/clocktype`, the rows' `clock`); "
+             f"- Time limit: {_one(raw, 'time_limit')} s ({clock_label(raw)} time: SCIP's `timing/clocktype`, the rows' `clock`); "
              f"jobs: {_one(raw, 'jobs')}.",
              f"- Machine: {_one(raw, 'machine')}; Python {_one(raw, 'python_version')}; "
              f"Spot {_one(raw, 'spot_version')}."]
@@ -71,7 +71,7 @@ def per_instance(raw: pd.DataFrame) -> list[str]:
         s = s.dropna()
         if not len(s):
             return "-"
-        return f"{_fmt(s.median(), spec)} [{_fmt(s.min(), spec)}, {_fmt(s.max(), spec)}]"
+        return f"{cell_text(s.median(), spec)} [{cell_text(s.min(), spec)}, {cell_text(s.max(), spec)}]"
 
     for (case, conf), d in rn.groupby(["case", stats.CONFIG], sort=False):
         lines.append(f"| {case} | {conf} | {int(d['solved'].sum())}/{len(d)} | {spread(d['time'], '.2f')} | "

@@ -31,7 +31,7 @@ import pandas as pd
 from ..errors import InputError
 
 from ..automata.selector import PROBE_SECONDS, TREE_FALLBACK, TREE_FEATURES, TREES, choose, tree_features
-from .stats import TIME_SHIFT, _par_time as par_time, shifted_geomean
+from .stats import TIME_SHIFT, par_time, shifted_geomean
 from .study import CASE, automaton_encodings, product_translation, with_total_time
 
 #: the encoding study's four encodings (a table's own are :func:`candidates`; the registry's

@@ -128,7 +128,7 @@ def setting_labels(settings: pd.Series) -> pd.Series:
                       for d in ds], index=settings.index)
 
 
-def _par_time(r) -> float:
+def par_time(r) -> float:
     if Status(r["status"]).proven:
         return float(r["solve_seconds"])
     limit = r.get("time_limit")
@@ -145,7 +145,7 @@ def runs(df: pd.DataFrame) -> pd.DataFrame:
         df["solver_seed"] = 0
     df["solver_seed"] = df["solver_seed"].fillna(0).astype(int)
     df = _instances_named(df, [row_digest(r) for r in df.to_dict("records")])
-    df["time"] = [_par_time(r) for r in df.to_dict("records")]
+    df["time"] = [par_time(r) for r in df.to_dict("records")]
     df["solved"] = df["status"].map(lambda s: Status(s).proven)
     best = _best_known(df)
     df["primal_integral_best"] = [_integral(r, best.get(r["case"])) for r in df.to_dict("records")]
@@ -192,7 +192,7 @@ def _integral(r, best) -> float:
         if Status(r["status"]).has_plan:
             return math.nan  # a backend that reports no incumbents
         trace = []
-    return anytime.primal_integral(trace, best, _par_time(r))
+    return anytime.primal_integral(trace, best, par_time(r))
 
 
 def instances(rn: pd.DataFrame) -> pd.DataFrame:

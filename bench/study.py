@@ -26,7 +26,7 @@ import pandas as pd
 
 from ..status import Status
 from . import stats
-from .figstyle import WIDTH, _clock, _encodings, _marker, _save
+from .figstyle import WIDTH, clock_label, table_encodings, encoding_marker, save_figure
 from .table import translation_charge
 
 #: the case names of the ``families`` generator
@@ -89,13 +89,13 @@ def with_total_time(d: pd.DataFrame) -> pd.DataFrame:
     return d
 
 
-def _families(d: pd.DataFrame) -> list[str]:
+def families_in(d: pd.DataFrame) -> list[str]:
     from ..families import FAMILIES
     seen = list(dict.fromkeys(d["family"]))
     return [f for f in FAMILIES if f in seen] + [f for f in seen if f not in FAMILIES]
 
 
-def _grid(n: int):
+def panel_grid(n: int):
     cols = min(4, n)
     rows = -(-n // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(WIDTH * cols / 1.5, 1.9 * rows), squeeze=False)
@@ -111,12 +111,12 @@ def growth_figures(df: pd.DataFrame, out) -> list:
     if d is None:
         return []
     d = d[d["variant"] == "feasible"]
-    fams, order = _families(d), _encodings(d)
+    fams, order = families_in(d), table_encodings(d)
     paths = []
     for col, label, log in MEASURES:
         if col not in d.columns or d[col].isna().all():
             continue
-        fig, axes = _grid(len(fams))
+        fig, axes = panel_grid(len(fams))
         for ax, fam in zip(axes.flat, fams):
             f = d[d["family"] == fam]
             for j, enc in enumerate(order):
@@ -126,7 +126,7 @@ def growth_figures(df: pd.DataFrame, out) -> list:
                         continue
                     med = g.groupby("k")[col].median()
                     y = med.clip(lower=FLOOR.get(col, 0)) if log else med
-                    ax.plot(med.index, y.values, ls=ls, marker=_marker(enc, order), ms=2.5, lw=0.8,
+                    ax.plot(med.index, y.values, ls=ls, marker=encoding_marker(enc, order), ms=2.5, lw=0.8,
                             color=f"C{j}", label=f"{enc} ({head})")
                     if col == "solve_seconds":
                         lim = g[g["status"] == Status.TIME_LIMIT]
@@ -138,14 +138,14 @@ def growth_figures(df: pd.DataFrame, out) -> list:
             if log:
                 ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
-        label = label.format(clock=_clock(d))
+        label = label.format(clock=clock_label(d))
         axes.flat[0].set_ylabel(label)
         handles, labels = axes.flat[0].get_legend_handles_labels()
         fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=5, frameon=False,
                    bbox_to_anchor=(0.5, 0.0))
         fig.suptitle(f"{label} against k (solid: fixed heading, dashed: full model)", fontsize=7)
         fig.tight_layout(rect=(0, 0.06, 1, 0.97))
-        paths += _save(fig, out, f"study-{col.replace('_', '-')}", layout=False)
+        paths += save_figure(fig, out, f"study-{col.replace('_', '-')}", layout=False)
     return paths
 
 
@@ -186,8 +186,8 @@ def fastest_figure(df: pd.DataFrame, out) -> list:
     if not len(tab):
         return []
     d = parse(df)
-    order = _encodings(d)
-    fams = _families(d)
+    order = table_encodings(d)
+    fams = families_in(d)
     heads = [h for h in HEADING_STYLE if h in set(tab["heading"])]
     ks = sorted(tab["k"].unique())
     fig, axes = plt.subplots(1, len(heads), figsize=(WIDTH * len(heads) * 0.9, 0.5 + 0.22 * len(fams)),
@@ -208,7 +208,7 @@ def fastest_figure(df: pd.DataFrame, out) -> list:
     handles = [plt.Rectangle((0, 0), 1, 1, color=plt.get_cmap("tab10")(i), alpha=0.55) for i in range(len(order))]
     fig.legend(handles, order, loc="lower center", ncol=len(order), fontsize=5, frameon=False)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
-    return _save(fig, out, "study-fastest", layout=False)
+    return save_figure(fig, out, "study-fastest", layout=False)
 
 
 def findings(df: pd.DataFrame) -> pd.DataFrame:
@@ -301,12 +301,12 @@ def noise_figure(df: pd.DataFrame, out) -> list:
         return []
     heads = [h for h in HEADING_STYLE if h in set(tab["heading"])]
     fig, axes = plt.subplots(1, len(heads), figsize=(WIDTH * 0.8 * len(heads), WIDTH * 0.8), squeeze=False)
-    order = _encodings(parse(df))
+    order = table_encodings(parse(df))
     for ax, head in zip(axes.flat, heads):
         t = tab[tab["heading"] == head]
         for enc, g in t.groupby("fastest", sort=False):
             j = order.index(enc) if enc in order else 9
-            ax.plot(g["spread"], g["lead"], _marker(enc, order), ms=2.5, ls="none", color=f"C{j}", label=enc,
+            ax.plot(g["spread"], g["lead"], encoding_marker(enc, order), ms=2.5, ls="none", color=f"C{j}", label=enc,
                     alpha=0.7)
         hi = max(t["spread"].max(), t["lead"].max()) * 1.1
         ax.plot([1, hi], [1, hi], color="0.4", lw=0.6)
@@ -324,7 +324,7 @@ def noise_figure(df: pd.DataFrame, out) -> list:
                      " instances", fontsize=6)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=4.5)
-    return _save(fig, out, "study-noise")
+    return save_figure(fig, out, "study-noise")
 
 
 STUDY_FIGURES = (growth_figures, fastest_figure, noise_figure)
@@ -356,7 +356,7 @@ def markdown(df: pd.DataFrame) -> str:
     d = parse(df)
     if d is None:
         return "No instance of the families generator in the table.\n"
-    fams, ks = _families(d), sorted(d["k"].unique())
+    fams, ks = families_in(d), sorted(d["k"].unique())
     out = ["## Sizes", "", "Distinct subformulas / minimal DFA states (blank: Spot's translation did "
            "not finish within the time limit).", ""]
     sz = sizes(df)

@@ -11,7 +11,7 @@ from ..status import DEFAULT_SOLVER, Status
 from . import stats
 
 
-def _fmt(v, spec=".2f"):
+def cell_text(v, spec=".2f"):
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "-"
     return format(v, spec)
@@ -86,10 +86,10 @@ def markdown(df: pd.DataFrame, reference: dict | None = None) -> str:
             mf = "-" if floor is None or math.isnan(floor) or floor <= 0 else f"{r['solve_seconds'] / floor:.0f}"
             lines.append(
                 f"| {case} | {r['encoding']} | {r['formulation']} | {r['solver']} | {r['status']} | "
-                f"{_fmt(r['objective'], '.6f')} | {_fmt(r['gap'], '.1e')} | {_fmt(r['solve_seconds'])} | {ratio} | "
-                f"{_fmt(r['nodes'], '.0f')} | {_fmt(floor)} | {mf} | {_fmt(r['binaries'], '.0f')} "
-                f"(+{_fmt(r['encoding_binaries'], '.0f')}) | "  # no model: the translation hit the limit
-                f"{_fmt(r['constraints'], '.0f')} | {_fmt(r['relaxation_gap'], '.3f')} | {_fmt(r['root_gap'], '.3f')} |")
+                f"{cell_text(r['objective'], '.6f')} | {cell_text(r['gap'], '.1e')} | {cell_text(r['solve_seconds'])} | {ratio} | "
+                f"{cell_text(r['nodes'], '.0f')} | {cell_text(floor)} | {mf} | {cell_text(r['binaries'], '.0f')} "
+                f"(+{cell_text(r['encoding_binaries'], '.0f')}) | "  # no model: the translation hit the limit
+                f"{cell_text(r['constraints'], '.0f')} | {cell_text(r['relaxation_gap'], '.3f')} | {cell_text(r['root_gap'], '.3f')} |")
     if reference:
         lines.append("")
         lines.append("ratio = median solve time of the reference configuration ("
@@ -109,7 +109,7 @@ def _pattern_of(data) -> str:
 
 def _seconds(r) -> str:
     limited = Status(r["status"]) == Status.TIME_LIMIT
-    return (">" if limited else "") + _fmt(r["solve_seconds"], ".2f")
+    return (">" if limited else "") + cell_text(r["solve_seconds"], ".2f")
 
 
 def _automaton(rows: pd.DataFrame) -> str:
@@ -150,7 +150,7 @@ def _pattern_line(case: str, d: pd.DataFrame, encodings: list[str]) -> tuple[str
     r0 = d.iloc[0]
     label = r0["mission"] if isinstance(r0.get("mission"), str) else r0["formula"]
     cells = [_pattern_of(r0["scenario_data"]), case, label, str(int(r0["horizon"])),
-             "/".join(sorted(set(by["status"]))), _fmt(opt.min() if len(opt) else None, ".6f"), _automaton(d),
+             "/".join(sorted(set(by["status"]))), cell_text(opt.min() if len(opt) else None, ".6f"), _automaton(d),
              " / ".join(str(int(v)) for v in by["encoding_binaries"]),
              " / ".join(_seconds(r) for _, r in by.iterrows()), cell,
              {"agree": "yes", "disagree": "**no**"}.get(agree(rows).verdict, "cannot judge")]
@@ -205,9 +205,9 @@ def statistics(df: pd.DataFrame) -> str:
              "| first plan s (sgm) | primal integral s (sgm) | runs without a plan |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in conf.iterrows():
-        lines.append(f"| {r['config']} | {r['instances']} | {r['runs']} | {r['solved']} | {_fmt(r['time_sgm'])} | "
-                     f"{_ci(r['time_ci'], '.2f')} | {_fmt(r['nodes_sgm'], '.0f')} | {_ci(r['nodes_ci'], '.0f')} | "
-                     f"{_fmt(r['first_plan_sgm'])} | {_fmt(r['primal_integral_sgm'])} | {r['no_plan']} |")
+        lines.append(f"| {r['config']} | {r['instances']} | {r['runs']} | {r['solved']} | {cell_text(r['time_sgm'])} | "
+                     f"{_ci(r['time_ci'], '.2f')} | {cell_text(r['nodes_sgm'], '.0f')} | {_ci(r['nodes_ci'], '.0f')} | "
+                     f"{cell_text(r['first_plan_sgm'])} | {cell_text(r['primal_integral_sgm'])} | {r['no_plan']} |")
     pw = stats.pairwise(rn)
     if len(pw):
         lines += ["", "Pairs, over the instances both ran (each the mean over the seeds both ran): ratio = sgm "
@@ -217,7 +217,7 @@ def statistics(df: pd.DataFrame) -> str:
                   "|---|---|---|---|---|---|---|---|"]
         for _, r in pw.iterrows():
             lines.append(f"| {r['a']} | {r['b']} | {r['instances']} | {r['nonzero']} | {r['ratio']:.2f} | "
-                         f"{_fmt(r['p'], '.2g')} | {_fmt(r['p_holm'], '.2g')} | {stats.verdict(r)} |")
+                         f"{cell_text(r['p'], '.2g')} | {cell_text(r['p_holm'], '.2g')} | {stats.verdict(r)} |")
     spread = stats.seed_spread(rn)
     if len(spread):
         lines += ["", "Spread over seeds (the solver's performance variability, not a property of the "

@@ -268,7 +268,8 @@ def check_appendable(path: str | Path) -> None:
 
 
 def prepare(path: str | Path, resume: bool, overwrite: bool) -> None:
-    """The one rule for an existing table: appended to with ``resume``, replaced with
+    """The one rule for an existing table: appended to with ``resume`` (its infrastructure
+    errors dropped, so that those runs run again), replaced with
     ``overwrite``, refused otherwise (one line naming the table). Call it once every other
     input has been checked: ``overwrite`` deletes the table here."""
     from ..errors import InputError, TableRefused
@@ -281,8 +282,10 @@ def prepare(path: str | Path, resume: bool, overwrite: bool) -> None:
     if overwrite:
         p.unlink()
     elif resume:
+        from ..status import Status
         check_appendable(p)
         repair(p)
+        drop_status(p, Status.INFRA_ERROR)  # what failed for the machine's sake runs again
     else:
         raise TableRefused(path)
 

@@ -410,11 +410,12 @@ def cmd_cross(args) -> int:
     formulas, source = _cross_formulas(args, sc)
     out = _out_path(args, f"results/cross-{sc.name}.csv")
     ref = _reference(args)
+    _check_cluster(args)
     res = cross(sc, formulas=formulas, seed=args.formula_seed, encodings=encs, formulation=args.formulation,
                 solver=solver, time_limit=args.time_limit, out=out, quiet=args.quiet,
                 semantics=args.semantics, jobs=args.jobs, resume=args.resume, overwrite=args.overwrite,
                 warm_start=args.warm_start, solver_seed=args.solver_seed, reference=ref,
-                goal_seed=args.goal_seed)
+                goal_seed=args.goal_seed, cluster=args.cluster)
     _print_disagreements(res)
     c, dv = res["counts"], res["diversity"]
     refs = f" + {api.REFERENCE_ENCODING}/{ref}" if ref and ref != args.formulation else ""
@@ -423,6 +424,17 @@ def cmd_cross(args) -> int:
           f"{c['time_limit']} time-limited, {c['disagree']} disagreements, {c['cannot_judge']} cannot be judged; "
           f"{dv['optimal_traces']} distinct optimal traces, {dv['discrete_plans']} distinct discrete plans; table {out}")
     return _cross_exit(c)
+
+
+def _check_cluster(args) -> None:
+    """--cluster answered, its workers fit (one line otherwise), and not given with --jobs."""
+    if args.cluster is None:
+        return
+    if args.jobs != 1:
+        raise InputError("a run on --cluster uses the cluster's workers; give --jobs or --cluster, not both",
+                         param="jobs")
+    from .bench.executor import check_cluster
+    check_cluster(args.cluster)
 
 
 def _cross_exit(c) -> int:
@@ -436,7 +448,7 @@ def _bench_cross(suite, args) -> int:
     from .bench import cross as cr
     from .bench.table import prepare
     why = "a cross-check suite does not use it (its entries give their own settings)"
-    _refuse_unused(args, {"repeat": why, "seeds": why, "cluster": why + "; it runs with --jobs"})
+    _refuse_unused(args, {"repeat": why, "seeds": why})
     out = _out_path(args, f"results/{suite.name}.csv")
     plans = []
     for c in suite.cross:  # every entry's formulas made and checked before the table is touched
@@ -448,6 +460,7 @@ def _bench_cross(suite, args) -> int:
         for t in formulas:
             sc.with_(formula=t)
         plans.append((c, sc, formulas))
+    _check_cluster(args)
     prepare(out, args.resume, args.overwrite)
     total = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0, "cannot_judge": 0}
     for c, sc, formulas in plans:
@@ -458,7 +471,8 @@ def _bench_cross(suite, args) -> int:
                        semantics=c["semantics"], jobs=args.jobs, resume=True, name=c["name"],
                        suite=suite.name, settings=c["settings"], fresh=False,
                        part=tuple(c["part"]) if "part" in c else None, reference=c.get("reference"),
-                       goal_seed=c.get("goal_seed"), configurations=c.get("configurations"))
+                       goal_seed=c.get("goal_seed"), configurations=c.get("configurations"),
+                       cluster=args.cluster)
         _print_disagreements(res)
         cnt, dv = res["counts"], res["diversity"]
         label = c["name"] + (f" [{c['part'][0]}:{c['part'][1]}]" if "part" in c else "")
@@ -481,8 +495,7 @@ def cmd_bench(args) -> int:
         return _bench_cross(suite, args)
     out = _out_path(args, f"results/{suite.name}.csv")
     harness.local_portfolios(suite.runs, args.cluster, args.jobs)
-    if args.cluster is not None:
-        harness.check_cluster(args.cluster)
+    _check_cluster(args)
     prepare(out, args.resume, args.overwrite)
     rows = harness.run_runs(suite.runs, out, jobs=args.jobs, cluster=args.cluster,
                             resume=args.resume, quiet=args.quiet)
@@ -701,7 +714,7 @@ def cmd_gcs_bounds(args) -> int:
     from pathlib import Path
     import pandas as pd
     from .bench.gcs_bounds import each_bound, instances, summary
-    from .bench.table import read_checked
+    from .bench.table import appender, read_checked
     if args.out:
         check_output(args.out, "out", (".csv",))
     df = read_checked(args.table)
@@ -709,15 +722,29 @@ def cmd_gcs_bounds(args) -> int:
         todo = instances(df)
     except InputError as exc:
         raise InputError(f"{args.table}: {exc.message}") from None
-    rows = []
-    if args.out:  # each instance's row is appended as it finishes: an interrupted run keeps them
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    rows, sink = [], None
+    if args.resume and not args.out:
+        raise InputError("--resume needs --out (the table to append to)", param="resume")
+    if args.out and args.resume and Path(args.out).exists():
+        try:
+            done = pd.read_csv(args.out)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"{args.out}: cannot be read as a table ({exc})", param="out") from None
+        if not {"instance_digest", "semantics", "gcs_bound"} <= set(done.columns):
+            raise InputError(f"{args.out}: not a gcs-bounds table (no instance_digest, semantics, gcs_bound)",
+                             param="out")
+        rows = done.to_dict("records")
+        seen = set(zip(done.instance_digest, done.semantics))
+        todo = todo[[(d, s) not in seen for d, s in zip(todo.instance_digest, todo.semantics)]]
+    elif args.out:
         Path(args.out).unlink(missing_ok=True)
+    if args.out:  # each instance's row is appended as it finishes: an interrupted run keeps them
+        sink = appender(args.out)
     with tqdm(total=len(todo), disable=args.quiet or not sys.stderr.isatty(), unit="instance") as bar:
         for row in each_bound(todo, args.time_limit):
             rows.append(row)
-            if args.out:
-                pd.DataFrame([row]).to_csv(args.out, mode="a", header=len(rows) == 1, index=False)
+            if sink:
+                sink.append(row)
             bar.update(1)
     print(summary(pd.DataFrame(rows)))
     if args.out:
@@ -831,6 +858,7 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--goal-seed", type=_int_in("--goal-seed", 0, 2 ** 31 - 1),
                    help="give every formula its own goal, drawn from this seed (a point of a random region)")
     _reference_arg(x)
+    x.add_argument("--cluster", help="address of a running Dask distributed scheduler (in place of --jobs)")
     x.set_defaults(func=cmd_cross)
 
     b = sub.add_parser("bench", help="run a benchmark suite (bench/suites/NAME.toml)")
@@ -901,6 +929,7 @@ def build_parser() -> argparse.ArgumentParser:
     gb.add_argument("table")
     gb.add_argument("--out", help="CSV of the bounds, one row per instance")
     gb.add_argument("--time-limit", type=_positive("--time-limit"), default=None, help="seconds of Clarabel per instance")
+    gb.add_argument("--resume", action="store_true", help="append to --out: bound only the instances it lacks")
     gb.add_argument("--quiet", action="store_true", help="no progress bar")
     gb.set_defaults(func=cmd_gcs_bounds)
 

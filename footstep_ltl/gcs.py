@@ -26,7 +26,7 @@ import time
 from . import formula as fl
 from . import solvers
 from .errors import EncodingTooLarge, TranslationTimeout
-from .polish import _footstep_model, _solve_fixed
+from .polish import footstep_model, solve_fixed
 from .solvers import Status
 from .solvers.base import relative_gap
 from .timelimit import cpu_seconds
@@ -147,13 +147,13 @@ def _plan_of(scenario, formulation, fix, formula, semantics):
     every encoding's model starts with), verified, or None: the footstep model alone, its
     binaries fixed, solved by Clarabel (by SCIP when binaries are left: the feet under
     contact ordering)."""
-    fm = _footstep_model(scenario, formulation)
+    fm = footstep_model(scenario, formulation)
     fixed = fm.model.fixed(fix)
     if fixed.binaries > sum(1 for i in fix if fm.model.vtype[i] == "B"):  # feet left free
         res = solvers.solve(fixed, "scip")
         x = res.values if res.status is Status.OPTIMAL else None
     else:
-        x, status, _, _ = _solve_fixed(fixed)
+        x, status, _, _ = solve_fixed(fixed)
     if x is None:
         return None
     poses = [(fm.x[k].value(x), fm.y[k].value(x), fm.theta[k].value(x)) for k in range(fm.N)]
@@ -211,7 +211,7 @@ def certify(inst, build, solver: str, time_limit: float | None, settings=None, s
         out.rounded_objective = best[0]
         # the plan as a solution of the run's own model: its footstep binaries fixed, the rest
         # (the encoding's indicators, the poses) solved by the run's solver
-        names = _footstep_model(inst.scenario, inst.formulation).model.names
+        names = footstep_model(inst.scenario, inst.formulation).model.names
         if inst.model.names[:len(names)] != names:
             out.message = f"the {inst.encoding} model does not start with the footstep model"
         else:

@@ -78,7 +78,7 @@ def polish(scenario, formulation: str, model, values, trace, feet) -> dict:
     discrete_plan, footsteps_polished. A polish that fails says nothing against the solver's
     plan, which is verified on its own."""
     t0 = time.perf_counter()
-    fm = _footstep_model(scenario, formulation)
+    fm = footstep_model(scenario, formulation)
     n = fm.model.n_vars
     out = {"objective_polished": None, "polish_ok": False, "polish_route": None, "polish_status": None,
            "polish_residual": None, "polish_sensitivity": None, "polish_message": "",
@@ -93,10 +93,10 @@ def polish(scenario, formulation: str, model, values, trace, feet) -> dict:
     best = None
     for route in ("clarabel", "clarabel-regularised", SECOND_SOLVER):
         if route == "clarabel":
-            x, status, value, sigma = _solve_fixed(fixed)
+            x, status, value, sigma = solve_fixed(fixed)
             out["polish_sensitivity"] = sigma
         elif route == "clarabel-regularised":
-            x, status, value, sigma = _solve_fixed(fixed, REGULARISED_SETTINGS)
+            x, status, value, sigma = solve_fixed(fixed, REGULARISED_SETTINGS)
             if out["polish_sensitivity"] is None:
                 out["polish_sensitivity"] = sigma
         else:
@@ -180,7 +180,7 @@ def _scenario_key(scenario, formulation: str) -> str:
     return json.dumps([data, formulation], sort_keys=True)
 
 
-def _footstep_model(scenario, formulation: str):
+def footstep_model(scenario, formulation: str):
     """The footstep model (rows only, no result) of a scenario, built once per process."""
     key = _scenario_key(scenario, formulation)
     if key not in _MODELS:
@@ -195,7 +195,7 @@ def _timed(out: dict, t0: float) -> dict:
     return out
 
 
-def _solve_fixed(model, extra: dict | None = None):
+def solve_fixed(model, extra: dict | None = None):
     """(values, status, objective, sensitivity) of the fixed model by Clarabel; values None
     when it found no optimum. The sensitivity is the sum of the magnitudes of the rows'
     multipliers (bounds excluded: solvers keep them exactly): to first order, a plan that

@@ -92,7 +92,7 @@ def forked(fn, args, time_limit, what, memory_limit=None):
     if not parent.poll(time_limit):
         proc.kill()
         proc.join()
-        raise _timeout(what, time_limit)
+        raise timeout_error(what, time_limit)
     try:
         tag, payload = parent.recv()
     except EOFError:  # the child died without a word
@@ -141,7 +141,7 @@ def _serve() -> None:
     result.close()
 
 
-def _timeout(what, time_limit) -> TranslationTimeout:
+def timeout_error(what, time_limit) -> TranslationTimeout:
     exc = TranslationTimeout(f"Spot did not finish {what} within {time_limit:g} s")
     exc.seconds = float(time_limit)  # the translation's budget, all of it spent
     return exc
@@ -151,7 +151,7 @@ def _answer(tag, payload, exitcode, stderr, what, time_limit, memory_limit):
     """The call's value, or the exception its child's answer or exit status stands for."""
     if tag is None:  # no answer: the exit status says why
         if exitcode == -signal.SIGALRM:
-            raise _timeout(what, time_limit)
+            raise timeout_error(what, time_limit)
         if exitcode == -signal.SIGKILL:
             raise InfrastructureError(f"{what}: the child process was killed (SIGKILL: the machine's "
                                       "out-of-memory killer, or from outside)")

@@ -14,7 +14,7 @@ import time
 from . import formula as fl
 from .errors import TranslationTimeout
 from .limits import DEFAULT_TRANSLATE_LIMIT
-from .timelimit import _timeout, with_time_limit
+from .timelimit import timeout_error, with_time_limit
 from .tolerances import SEGMENT_TOL, VERIFY_OBJ_RTOL, VERIFY_ONEHOT_TOL, VERIFY_TOL
 
 # The checker's own copy of the model's data, written from the LTL paper's tables of the
@@ -251,7 +251,7 @@ def _bounded_accepts(text, words, letters, semantics, time_limit) -> list[bool]:
     except TranslationTimeout as exc:
         if getattr(exc, "seconds", None) is None:  # the memory limit: its own message
             raise
-        raise _timeout("checking the trace", time_limit) from None
+        raise timeout_error("checking the trace", time_limit) from None
 
 
 def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None = DEFAULT_TRANSLATE_LIMIT) -> None:

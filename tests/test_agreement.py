@@ -44,8 +44,8 @@ def test_the_same_discrete_plan_polishes_to_the_same_cost_each_row_its_own_solve
     same discrete plan of the same footstep model polishes to the same cost."""
     from footstep_ltl import polish as pm
     calls = []
-    real = pm._solve_fixed
-    monkeypatch.setattr(pm, "_solve_fixed", lambda m, extra=None: calls.append(1) or real(m, extra))
+    real = pm.solve_fixed
+    monkeypatch.setattr(pm, "solve_fixed", lambda m, extra=None: calls.append(1) or real(m, extra))
     rows = api.compare(quad.with_(formula="F R4", horizon=5), ALL, reference=None, relaxation=False,
                        levers=[])["rows"]
     n = len(ALL)
@@ -172,7 +172,7 @@ def test_when_no_polish_verifies_the_solver_plan_is_judged(quad, monkeypatch):
     """Both polish routes fail (planted): the row stays optimal, judged by the solver's own
     verified plan with its measured residual, and says so."""
     from footstep_ltl import polish as pm
-    monkeypatch.setattr(pm, "_solve_fixed", lambda m, extra=None: (None, "planted failure", None, None))
+    monkeypatch.setattr(pm, "solve_fixed", lambda m, extra=None: (None, "planted failure", None, None))
     monkeypatch.setattr(pm, "_solve_second", lambda m: (None, "planted failure", None))
     row = api.solve(quad.with_(formula="F R4", horizon=5), "direct")
     assert row["status"] == "optimal" and row["plan_ok"] and not row["polish_ok"]
@@ -227,7 +227,7 @@ def test_cvxpy_time_limits_settings_and_nodes_are_explicit(quad, monkeypatch):
 
 
 def test_the_harness_records_settings_it_could_not_apply(quad):
-    from footstep_ltl.bench.harness import execute
+    from footstep_ltl.bench.executor import execute
     from footstep_ltl.bench.runs import Run
     run = Run(suite="s", case="c", encoding="direct", formulation="tight", repeat=0, solver="cvxpy:SCIP",
               scenario_data=quad.with_(horizon=5).to_dict(), settings={"limits/gap": 1e-6}, relaxation=False)
@@ -241,9 +241,9 @@ def test_epigraph_slack_in_the_polish_is_not_an_error_but_a_cost_above_it_is(qua
     cost above the conic value would mean the model and the recomputation disagree: that
     route is rejected (and SCIP's route polishes instead)."""
     from footstep_ltl import polish as pm
-    real = pm._solve_fixed
+    real = pm.solve_fixed
     for shift, route in ((1e-5, "clarabel"), (-1e-5, "scip")):
-        monkeypatch.setattr(pm, "_solve_fixed", lambda m, extra=None, s=shift: (
+        monkeypatch.setattr(pm, "solve_fixed", lambda m, extra=None, s=shift: (
             lambda r: (r[0], r[1], r[2] + s, r[3]))(real(m, extra)))
         row = api.solve(quad.with_(formula="F R4", horizon=5), "direct")
         assert row["polish_ok"] and row["polish_route"] == route, row["polish_message"]

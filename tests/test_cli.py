@@ -208,9 +208,16 @@ def test_cross_refuses_the_flags_it_does_not_use(capsys, tmp_path):
     assert not (tmp_path / "x.csv").exists()
     suite = tmp_path / "rs.toml"
     suite.write_text(f'name = "rs"\n[cross]\nscenario = "{QUAD}"\nhorizon = 5\nrandom = 1\nencodings = ["direct"]\n')
-    for flag in (["--seeds", "2"], ["--repeat", "2"], ["--cluster", "tcp://127.0.0.1:1"]):
+    for flag in (["--seeds", "2"], ["--repeat", "2"]):
         code, _, err = run(capsys, "bench", str(suite), "--out", str(tmp_path / "rs.csv"), *flag)
         assert code == 2 and err.startswith(f"footstep-ltl: error: {flag[0]}: a cross-check suite does not use it")
+    # a cross-check suite runs on a cluster like any suite: its address is checked before any run
+    code, _, err = run(capsys, "bench", str(suite), "--out", str(tmp_path / "rs.csv"), "--cluster", "no address")
+    assert code == 2 and err.startswith("footstep-ltl: error: --cluster: 'no address' is not a scheduler address")
+    code, _, err = run(capsys, "bench", str(suite), "--out", str(tmp_path / "rs.csv"), "--cluster",
+                       "tcp://127.0.0.1:1", "--jobs", "2")
+    assert code == 2 and err.startswith("footstep-ltl: error: --jobs: a run on --cluster") and "not both" in err
+    assert not (tmp_path / "rs.csv").exists()
     code, _, err = run(capsys, "patterns", "visit", "--times", "2")
     assert code == 2 and "--times: only with locations" in err
 

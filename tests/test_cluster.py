@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 import spot
 
-from footstep_ltl.bench import harness
+from footstep_ltl.bench import executor, harness
 from footstep_ltl.bench.runs import Run
 from footstep_ltl.bench.table import read
 from footstep_ltl.cli import EXIT_INFRA, EXIT_INPUT, main
@@ -114,7 +114,7 @@ def _dies(run):
 
 
 def test_a_killed_process_gives_infrastructure_rows_made_by_the_client(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(harness, "execute", _dies)
+    monkeypatch.setattr(executor, "execute", _dies)
     out = tmp_path / "t.csv"
     assert main(["bench", str(_suite(tmp_path)), "--out", str(out), "--quiet", "--jobs", "2"]) == EXIT_INFRA
     assert "DISAGREE" not in capsys.readouterr().out
@@ -124,7 +124,7 @@ def test_a_killed_process_gives_infrastructure_rows_made_by_the_client(tmp_path,
     assert sorted(df["encoding"]) == ["direct", "product-relaxed"] and (df["case"] == "quad-N5").all()
 
 
-_REAL_EXECUTE = harness.execute
+_REAL_EXECUTE = executor.execute
 
 
 def _aborts_on_one(run):
@@ -139,7 +139,7 @@ def test_a_run_that_aborts_its_process_costs_its_own_row_not_the_queues(tmp_path
     """Six runs on two processes, one of which aborts its worker: that run gets its
     infrastructure row (from its lone retry), the five others their answers; before, the broken
     pool made every unfinished run an infrastructure error, and --resume met the same abort."""
-    monkeypatch.setattr(harness, "execute", _aborts_on_one)
+    monkeypatch.setattr(executor, "execute", _aborts_on_one)
     suite = harness.load_suite(str(_suite(tmp_path, horizons="[5, 6, 7]")))
     rows = harness.run_runs(suite.runs, tmp_path / "t.csv", jobs=2, quiet=True)
     status = {(r["case"], r["encoding"]): r["status"] for r in rows}
@@ -343,3 +343,55 @@ def test_workers_that_cannot_run_the_tasks_give_infrastructure_errors_not_disagr
     assert list(df["status"]) == ["infra_error"] * 2
     assert df["message"].str.contains("cannot start a child process").all()
     assert df["host"].notna().all()  # the worker's row: it says where it failed
+
+
+def _aborts_on_direct(run):
+    if run.encoding == "direct" and run.case.endswith("#1"):
+        import faulthandler
+        faulthandler.disable()  # the abort is planted: no crash report in the suite's output
+        os.abort()
+    return _REAL_EXECUTE(run)
+
+
+def test_cross_shares_the_executor_one_aborted_run_costs_its_own_row_and_resume_reruns_it(
+        tmp_path, monkeypatch, capsys):
+    """cross runs through bench's executor: on two processes, a run that aborts its process
+    gets its own infrastructure row (its formula cannot be judged, the others are judged), and
+    --resume runs it again (before, the whole cross-check ended in a traceback)."""
+    from footstep_ltl.bench.cross import cross
+    from footstep_ltl.scenario import load
+    sc = load(DATA / "quad-fixed.toml").with_(horizon=5)
+    out = tmp_path / "x.csv"
+    monkeypatch.setattr(executor, "execute", _aborts_on_direct)
+    formulas = ["F R4", "G !R3", "R2 U R4"]
+    res = cross(sc, formulas=formulas, encodings=["direct", "direct-tight"], reference=None, out=out,
+                jobs=2, quiet=True)
+    df = read(out)
+    assert len(df) == 6 and res["counts"]["cannot_judge"] == 1 and not res["disagreements"]
+    bad = df[df.status == "infra_error"]
+    assert list(zip(bad.case, bad.encoding)) == [(f"{sc.name}#1", "direct")]
+    monkeypatch.undo()
+    again = cross(sc, formulas=formulas, encodings=["direct", "direct-tight"], reference=None, out=out,
+                  jobs=2, quiet=True, resume=True)
+    df = read(out)
+    assert len(df) == 6 and "infra_error" not in set(df.status)
+    assert again["counts"]["cannot_judge"] == 0 and not again["disagreements"]
+    assert sum(again["counts"].values()) == 3
+
+
+@pytest.mark.cluster
+def test_cross_on_a_standard_dask_worker_gives_the_rows_of_a_local_run(tmp_path, cluster, capsys):
+    cluster.worker()
+    base = ["cross", str(DATA / "quad-fixed.toml"), "--horizon", "5", "--random", "2", "--formula-seed", "3",
+            "--encodings", "direct,direct-tight", "--reference", "none", "--quiet"]
+    local, dist = tmp_path / "local.csv", tmp_path / "dist.csv"
+    assert main([*base, "--out", str(local)]) in (0, 1)
+    assert main([*base, "--out", str(dist), "--cluster", cluster.address]) in (0, 1)
+    out = capsys.readouterr().out
+    assert "0 disagreements" in out
+    a, b = read(local), read(dist)
+    assert _keys(a) == _keys(b) and len(b) == 4
+    assert list(b.status) == list(a.status) and list(b.verdict) == list(a.verdict)
+    assert b["jobs"].str.startswith("dask:tcp://127.0.0.1:").all()
+    both = pd.concat([a, b]).to_dict("records")
+    assert not harness.group_agreement(both, by=("case",))

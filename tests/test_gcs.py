@@ -135,5 +135,40 @@ def test_gcs_bounds_of_a_table_sit_between_the_relaxations_and_the_optimum(tmp_p
     assert o.relaxation_direct <= o.gcs_bound <= o.optimum * (1 + 1e-7)
     assert 0 <= o.gcs_gap < o.best_other_gap
     assert "1 instances, 1 with a bound Clarabel calls solved" in summary(out)
+    assert "a disagreement) on 0 of the 1 bounded" in summary(out)
+    wrong = out.assign(gcs_gap=-1e-3)  # a bound above the optimum is named
+    assert "a disagreement) on 1 of the 1 bounded: quad-fixed" in summary(wrong)
     with pytest.raises(Exception, match="relaxation_bound"):
         instances(df.drop(columns=["relaxation_bound"]))
+
+
+def test_gcs_bounds_resume_bounds_only_the_missing_instances(tmp_path, monkeypatch, capsys):
+    import pandas as pd
+    from footstep_ltl.bench import gcs_bounds
+    from footstep_ltl.cli import main
+    sc = load(DATA / "quad-fixed.toml")
+    r = api.solve(sc, encoding="direct", warm_start="off")
+    from footstep_ltl.bench.table import appender
+    table = tmp_path / "t.csv"
+    sink = appender(table)
+    for d in ("a", "b"):
+        sink.append({**r, "instance_digest": d, "case": d, "scenario_data": sc.to_dict()})
+    out = tmp_path / "b.csv"
+    assert main(["gcs-bounds", str(table), "--out", str(out), "--quiet"]) == 0
+    full = pd.read_csv(out)
+    lines = out.read_text().splitlines(keepends=True)
+    out.write_text("".join(lines[:2]))  # as if stopped after the first instance
+    calls = []
+    real = gcs_bounds.bound
+    monkeypatch.setattr(gcs_bounds, "bound", lambda *a, **k: calls.append(a) or real(*a, **k))
+    assert main(["gcs-bounds", str(table), "--out", str(out), "--resume", "--quiet"]) == 0
+    assert len(calls) == 1
+    again = pd.read_csv(out)
+    assert list(again.instance_digest) == ["a", "b"]
+    pd.testing.assert_frame_equal(again.drop(columns="gcs_seconds"), full.drop(columns="gcs_seconds"))
+    assert again.gcs_seconds.iloc[0] == full.gcs_seconds.iloc[0]  # the kept row is the old one
+    assert "2 instances, 2 with a bound" in capsys.readouterr().out
+    assert main(["gcs-bounds", str(table), "--resume", "--quiet"]) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert main(["gcs-bounds", str(table), "--out", str(table), "--resume", "--quiet"]) == 2
+    assert "not a gcs-bounds table" in capsys.readouterr().err

@@ -9,7 +9,7 @@ import spot
 
 from footstep_ltl import api
 from footstep_ltl.bench import cross as cross_mod
-from footstep_ltl.bench import harness
+from footstep_ltl.bench import executor, harness
 from footstep_ltl.cli import main
 from footstep_ltl.bench.table import read
 from footstep_ltl.encodings.base import Encoding
@@ -83,7 +83,7 @@ def test_suite_expands_cases_and_writes_rows(tmp_path):
 def test_interrupted_run_loses_nothing_and_resume_skips_done_rows(tmp_path, monkeypatch):
     suite = harness.load_suite(str(_suite(tmp_path)))
     out = tmp_path / "t.csv"
-    real = harness.execute
+    real = executor.execute
     calls = {"n": 0}
 
     def interrupted(run):
@@ -92,11 +92,11 @@ def test_interrupted_run_loses_nothing_and_resume_skips_done_rows(tmp_path, monk
             raise KeyboardInterrupt
         return real(run)
 
-    monkeypatch.setattr(harness, "execute", interrupted)
+    monkeypatch.setattr(executor, "execute", interrupted)
     with pytest.raises(KeyboardInterrupt):
         harness.run_runs(suite.runs, out, quiet=True)
     assert len(read(out)) == 3                       # every finished row is on disk
-    monkeypatch.setattr(harness, "execute", real)
+    monkeypatch.setattr(executor, "execute", real)
     again = harness.run_runs(harness.load_suite(str(_suite(tmp_path))).runs, out, resume=True, quiet=True)
     assert len(again) == 3                           # only the missing runs
     df = read(out)
@@ -453,11 +453,11 @@ def test_a_ctrl_c_lost_in_a_finalizer_still_stops_the_wait(monkeypatch):
             os.kill(os.getpid(), signal.SIGINT)  # handled here, inside __del__
             sum(range(10))
 
-    with harness.ctrl_c_flag() as stop:
+    with executor.ctrl_c_flag() as stop:
         Finalized()  # collected at once, its __del__ runs and the KeyboardInterrupt is lost
         assert lost == [KeyboardInterrupt] and stop.is_set()
         with pytest.raises(KeyboardInterrupt):
-            harness._raise_if(stop)
+            executor.raise_if_stopped(stop)
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
 
 

@@ -234,8 +234,8 @@ def test_bad_suites_are_refused_naming_the_file(capsys, tmp_path, old, new, key)
 
 
 def test_a_bad_cluster_address_is_refused(capsys, tmp_path, monkeypatch):
-    from footstep_ltl.bench import harness
-    monkeypatch.setattr(harness, "CLUSTER_TIMEOUT", 2)  # the same refusal, sooner than the 10 s default
+    from footstep_ltl.bench import executor
+    monkeypatch.setattr(executor, "CLUSTER_TIMEOUT", 2)  # the same refusal, sooner than the 10 s default
     p = tmp_path / "suite.toml"
     p.write_text(SUITE)
     refused(capsys, tmp_path, "bench", p, "--cluster", "not an address", "--out", "t.csv", names="--cluster")
@@ -316,14 +316,14 @@ def test_a_translation_stopped_by_the_limit_keeps_its_time_and_the_formulas_size
     import importlib
     from footstep_ltl import api
     from footstep_ltl.errors import TranslationTimeout
-    from footstep_ltl.timelimit import _timeout
+    from footstep_ltl.timelimit import timeout_error
     tr = importlib.import_module("footstep_ltl.automata.translate")
 
     def never(fn, args, limit, what, memory_limit=None):
-        raise _timeout(what, limit)
+        raise timeout_error(what, limit)
     monkeypatch.setattr(tr, "with_time_limit", never)
     tr._CACHE.clear()
     row = api.solve(quad.with_(formula="F(R4 & X R2)", horizon=5), "product", time_limit=4.0, relaxation=False)
     assert row["status"] == "time_limit" and row["translate_seconds"] == pytest.approx(4.0, abs=0.05)
     assert (row["formula_length"], row["formula_subformulas"]) == (5, 5)  # F, &, R4, X, R2
-    assert isinstance(_timeout("x", 1.0), TranslationTimeout)
+    assert isinstance(timeout_error("x", 1.0), TranslationTimeout)

@@ -197,3 +197,35 @@ def test_every_tolerance_is_named_in_one_place():
     for k in named:
         assert re.search(rf"#:.*\n(#:.*\n)*{k} = ", text), f"{k} has no #: comment"
         assert re.search(rf"\b{k}\b", sources), f"{k} is named but never used"
+
+
+def test_no_private_name_is_imported_across_modules():
+    """A name with a leading underscore is its module's own: another module that needs it
+    needs a public name (a test may still reach in)."""
+    bad = []
+    for name, path in modules().items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("footstep_ltl")):
+                bad += [f"{name}:{node.lineno}: {a.name} from {'.' * node.level}{node.module or ''}"
+                        for a in node.names if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not bad, "\n".join(bad)
+
+
+def test_the_documented_layout_names_every_module():
+    """docs/adding-a-variant.md's layout table, folder by folder, against the package's files:
+    every module is named in its folder's row, and every module the row names exists (plugin
+    folders such as levers/ and generators/ are named as folders, one file per variant)."""
+    text = (ROOT / "docs" / "adding-a-variant.md").read_text()
+    rows = {m.group(1): m.group(2) for m in re.finditer(r"^\| `([a-z_]+)/` \| `[a-z_.]+` \| (.*) \|$", text, re.M)}
+    assert set(rows) == {"footstep_ltl", "encodings", "automata", "solvers", "bench"}, sorted(rows)
+    problems = []
+    for folder, row in rows.items():
+        base = ROOT / folder
+        files = {p.name for p in base.glob("*.py") if p.name != "__init__.py"}
+        named = set(re.findall(r"`([a-z_]+\.py)`", row))
+        problems += [f"{folder}/{f}: not in the layout" for f in sorted(files - named)]
+        problems += [f"{folder}/{f}: named in the layout, no such module" for f in sorted(named - files)]
+        for sub in (p.name for p in base.iterdir() if p.is_dir() and (p / "__init__.py").exists()):
+            if f"`{sub}/`" not in row:
+                problems.append(f"{folder}/{sub}/: not in the layout")
+    assert not problems, "\n".join(problems)

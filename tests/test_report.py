@@ -232,9 +232,9 @@ def test_figures_draw_a_table_with_a_translation_stopped_by_the_limit(tmp_path, 
     import importlib
     from footstep_ltl.bench import harness
     from footstep_ltl.bench.figures import draw_all
-    from footstep_ltl.timelimit import _timeout
+    from footstep_ltl.timelimit import timeout_error
     tr = importlib.import_module("footstep_ltl.automata.translate")
-    monkeypatch.setattr(tr, "with_time_limit", lambda fn, args, limit, what, memory_limit=None: (_ for _ in ()).throw(_timeout(what, limit)))
+    monkeypatch.setattr(tr, "with_time_limit", lambda fn, args, limit, what, memory_limit=None: (_ for _ in ()).throw(timeout_error(what, limit)))
     tr._CACHE.clear()
     suite = tmp_path / "t.toml"
     quad = Path(__file__).parent / "data" / "quad.toml"
