@@ -81,8 +81,8 @@ def per_instance(raw: pd.DataFrame) -> list[str]:
 
 
 #: the row's timed parts, in the order a run spends them (the warm start is inside the solve)
-TIME_PARTS = ("translate_seconds", "build_seconds", "solve_seconds", "verify_seconds", "polish_seconds",
-              "relaxation_seconds")
+TIME_PARTS = ("translate_seconds", "build_seconds", "solve_seconds", "load_seconds", "anytime_seconds",
+              "verify_seconds", "polish_seconds", "relaxation_seconds")
 
 
 def time_breakdown(raw: pd.DataFrame) -> list[str]:
@@ -93,6 +93,9 @@ def time_breakdown(raw: pd.DataFrame) -> list[str]:
     if "run_wall_seconds" not in raw.columns:
         return []
     d = stats.with_configs(raw)
+    if "translate_wall_seconds" in d.columns:  # the translation's wall time, where the row has it
+        d = d.assign(translate_seconds=pd.to_numeric(d["translate_wall_seconds"], errors="coerce")
+                     .fillna(pd.to_numeric(d.get("translate_seconds"), errors="coerce")))
     parts = [c for c in TIME_PARTS if c in d.columns]
     num = d[parts + ["run_wall_seconds"]].apply(pd.to_numeric, errors="coerce").fillna(0.0)
     num["outside"] = (num["run_wall_seconds"] - num[parts].sum(axis=1)).clip(lower=0.0)
@@ -108,7 +111,17 @@ def time_breakdown(raw: pd.DataFrame) -> list[str]:
         wall = g["run_wall_seconds"].sum()
         cells = [f"{g[c].sum():.1f} ({g[c].sum() / wall:.0%})" if wall > 0 else f"{g[c].sum():.1f}" for c in cols]
         lines.append(f"| {conf} | {len(g)} | {wall:.1f} | " + " | ".join(cells) + " |")
+    wall = num["run_wall_seconds"]
+    off = (wall - num[parts].sum(axis=1)).abs() > ROW_SHARE * wall
+    outside = wall.sum() - num["solve_seconds"].sum() if "solve_seconds" in num else float("nan")
+    lines += ["", f"Outside `solve_seconds`: {outside:.1f} s, {outside / wall.sum():.1%} of the rows' wall time. "
+              f"Rows whose parts miss their wall time by more than {ROW_SHARE:.0%}: {int(off.sum())} of {len(num)}."
+              if wall.sum() > 0 else ""]
     return lines + [""]
+
+
+#: a row's timed parts should sum to its wall time within this share of it
+ROW_SHARE = 0.05
 
 
 METHOD = """## Method

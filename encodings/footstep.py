@@ -41,8 +41,11 @@ relaxed by big-M, to every footstep assigned to it.
 """
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass, field
+import json
 import math
+import pickle
 
 from .geometry import (COS_SEGMENTS, SIN_SEGMENTS, THETA_RANGE, circle_offsets, foot, pwl,
                        pwl_range)
@@ -419,3 +422,42 @@ def build(scenario, formulation: str = DEFAULT_FORMULATION) -> FootstepModel:
                 lever.add_rows(fm)
     fm.model.info["formulation"] = formulation
     return fm
+
+
+#: pristine footstep models (pickled, without their scenario) by everything they depend on:
+#: the runs of one instance under several encodings, and the polish of their plans, build it once
+_BUILT: OrderedDict = OrderedDict()
+#: how many footstep models a process keeps
+BUILT_CACHE_SIZE = 16
+
+
+def scenario_key(scenario, formulation: str) -> str:
+    """Everything the footstep model depends on: the scenario without its formula, mission,
+    name and description (the formula's rows are the encoding's), and the formulation."""
+    data = scenario.to_dict()
+    for k in ("formula", "mission", "name", "description"):
+        data.pop(k, None)
+    return json.dumps([data, formulation], sort_keys=True)
+
+
+def build_cached(scenario, formulation: str = DEFAULT_FORMULATION) -> FootstepModel:
+    """:func:`build`, a fresh copy each call (the caller may add rows to it), from a build this
+    process keeps per :func:`scenario_key`; the copy carries ``scenario`` itself. A pickled
+    copy is the same model: the same variables, rows and handles, in the same order (the
+    model fingerprints are computed through this path)."""
+    key = scenario_key(scenario, formulation)
+    blob = _BUILT.get(key)
+    if blob is None:
+        fm = build(scenario, formulation)
+        fm.scenario = None
+        blob = pickle.dumps(fm, pickle.HIGHEST_PROTOCOL)
+        fm.scenario = scenario
+        _BUILT[key] = blob
+        while len(_BUILT) > BUILT_CACHE_SIZE:
+            _BUILT.popitem(last=False)
+        return fm
+    _BUILT.move_to_end(key)
+    fm = pickle.loads(blob)
+    fm.scenario = scenario
+    return fm
+

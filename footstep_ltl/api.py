@@ -11,7 +11,7 @@ from . import formula as fl
 from . import solvers
 from .encodings import ENCODINGS
 from .encodings.base import DEFAULT_ENCODING
-from .encodings.footstep import DEFAULT_FORMULATION, build as build_footstep, parse_formulation
+from .encodings.footstep import DEFAULT_FORMULATION, build_cached as build_footstep, parse_formulation
 from .encodings.levers import LEVERS
 from .encodings.model import Expr, sum_exprs
 from .errors import EncodingTooLarge, InputError, TranslationTimeout
@@ -139,6 +139,8 @@ def size_row(inst: Instance) -> dict:
             "automaton_states": inst.facts.get("automaton_states"),
             "automaton_transitions": inst.facts.get("automaton_transitions"),
             "translate_seconds": inst.facts.get("translate_seconds", 0.0),
+            # its wall time (with the bounded child's start): the part of the run's wall time
+            "translate_wall_seconds": inst.facts.get("translate_wall_seconds", 0.0),
             "translation_cached": inst.facts.get("translation_cached"),
             **formula_size(str(inst.formula))}
 
@@ -210,6 +212,7 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
     row.update(size_row(inst))
     row["build_seconds"] = inst.build_seconds
     left = budget.left(0.01)  # the warm start and the solve share what the build left
+    search_start = time.perf_counter()
     if warm_start == "gcs":
         ws = gcs.certify(inst, lambda: build(scenario, gcs.ENCODING, formulation, spot_limit(), semantics),
                          solver, left, settings, seed, semantics)
@@ -219,11 +222,18 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
         ws = (_warm_start(inst, solver, left, settings, row, seed, warmstart.shifts(warm_start))
               if wanted(warm_start, inst.fm.N) and warmstart.applies(inst.fm) else None)
         res = _solve_from(inst, solver, left, settings, ws, seed)
+    search_wall = time.perf_counter() - search_start
     row["solver_seed"] = seed
     row.update({k: res.extra.get(k) for k in EFFORT_COLUMNS})
+    t0 = time.perf_counter()
     row.update(anytime_row(inst, semantics, res, ws, check_limit))
+    row["anytime_seconds"] = time.perf_counter() - t0
+    solve_seconds = res.solve_seconds + (ws.seconds if ws else 0.0)
+    # the search's wall time outside the solver's own clock: the model handed to the solver
+    # and its answer read back (and, on a loaded machine, the CPU the process did not get)
+    row["load_seconds"] = max(0.0, search_wall - solve_seconds)
     row.update(status=res.status, objective=res.objective, dual_bound=res.dual_bound, gap=res.gap,
-               solve_seconds=res.solve_seconds + (ws.seconds if ws else 0.0), nodes=res.nodes,
+               solve_seconds=solve_seconds, nodes=res.nodes,
                root_bound=res.root_bound,
                solver_version=res.solver_version, message=res.message,
                trace=None, trace_ok=False, footsteps=None, plan_ok=None,

@@ -16,6 +16,8 @@ same QCQP, and get the same polished objective.
 """
 from __future__ import annotations
 
+from collections import OrderedDict
+import copy
 import hashlib
 import json
 import time
@@ -23,7 +25,7 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from .encodings.footstep import build as build_footstep
+from .encodings.footstep import build_cached, scenario_key
 from .solvers.clarabel import to_conic
 from .verify import check_geometry, objective, residual
 from .tolerances import (POLISH_KTRATIO, POLISH_OBJ_RTOL, POLISH_REGULARISATION, POLISH_SCIP_FEASTOL,
@@ -71,12 +73,14 @@ def polish(scenario, formulation: str, model, values, trace, feet) -> dict:
     and, while the point does not verify at POLISH_TOL, is only "almost solved", or is too
     inexact for the agreement criterion to judge by (:func:`_exact_enough`), by Clarabel with
     a smaller regularisation, then by SCIP; of the points that verify, the one of least
-    residual is taken. Every call solves (nothing is
-    reused from another row). Returns the row's polish columns: objective_polished (None when
+    residual is taken. The fixed QCQP depends on the footstep model and the discrete plan
+    only, not on the encoding, so a plan polished before in this process (another encoding's
+    row of the same instance, the same binaries, trace and feet) is not solved again: the same
+    input, the same deterministic answer. Returns the row's polish columns: objective_polished (None when
     no route verified), polish_ok, polish_route, polish_status, polish_residual (the polished
     point's largest row violation), polish_sensitivity, polish_seconds, polish_message,
-    discrete_plan, footsteps_polished. A polish that fails says nothing against the solver's
-    plan, which is verified on its own."""
+    discrete_plan, footsteps_polished, polish_reused (the plan was polished before here). A
+    polish that fails says nothing against the solver's plan, which is verified on its own."""
     t0 = time.perf_counter()
     fm = footstep_model(scenario, formulation)
     n = fm.model.n_vars
@@ -87,7 +91,26 @@ def polish(scenario, formulation: str, model, values, trace, feet) -> dict:
         out["polish_message"] = "the model does not start with the footstep model"
         return _timed(out, t0)
     plan = discrete_plan(fm, values)
-    out["discrete_plan"] = plan_digest(plan, _scenario_key(scenario, formulation))
+    out["discrete_plan"] = plan_digest(plan, scenario_key(scenario, formulation))
+    key = (out["discrete_plan"], json.dumps([trace, feet]))
+    if key in _POLISHED:
+        _POLISHED.move_to_end(key)
+        return _timed({**copy.deepcopy(_POLISHED[key]), "polish_reused": True}, t0)
+    _polish_plan(scenario, fm, plan, trace, feet, out)
+    out["polish_reused"] = False
+    _POLISHED[key] = copy.deepcopy(out)
+    while len(_POLISHED) > POLISHED_CACHE_SIZE:
+        _POLISHED.popitem(last=False)
+    return _timed(out, t0)
+
+
+#: polish columns by (discrete plan digest, trace and feet): see :func:`polish`
+_POLISHED: OrderedDict = OrderedDict()
+POLISHED_CACHE_SIZE = 256
+
+
+def _polish_plan(scenario, fm, plan, trace, feet, out: dict) -> None:
+    """The routes of :func:`polish` on one discrete plan, into ``out``."""
     fixed = fm.model.fixed(plan)
     messages, statuses = [], []
     best = None
@@ -119,7 +142,6 @@ def polish(scenario, formulation: str, model, values, trace, feet) -> dict:
                    polish_residual=res["residual"], footsteps_polished=res["poses"])
     out["polish_status"] = "; ".join(statuses)
     out["polish_message"] = "; ".join(messages)
-    return _timed(out, t0)
 
 
 #: a polished point is exact enough when its residual times the sensitivity (what the
@@ -170,23 +192,14 @@ def _solve_second(model):
 _MODELS: dict = {}
 
 
-def _scenario_key(scenario, formulation: str) -> str:
-    """Everything the footstep model depends on (not the formula)."""
-    data = scenario.to_dict()
-    data.pop("formula", None)
-    data.pop("mission", None)
-    data.pop("name", None)
-    data.pop("description", None)
-    return json.dumps([data, formulation], sort_keys=True)
-
-
 def footstep_model(scenario, formulation: str):
-    """The footstep model (rows only, no result) of a scenario, built once per process."""
-    key = _scenario_key(scenario, formulation)
+    """The footstep model (rows only, no result) of a scenario, kept per process (read, never
+    changed); from the build the run's own model began with (:func:`build_cached`)."""
+    key = scenario_key(scenario, formulation)
     if key not in _MODELS:
         if len(_MODELS) > 16:
             _MODELS.clear()
-        _MODELS[key] = build_footstep(scenario, formulation)
+        _MODELS[key] = build_cached(scenario, formulation)
     return _MODELS[key]
 
 

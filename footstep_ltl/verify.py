@@ -8,6 +8,8 @@ through Spot's DFA for the formula.
 """
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import math
 import time
 
@@ -178,11 +180,23 @@ _SPOT_VERDICTS: dict = {}
 _IMPOSSIBLE: dict = {}
 
 
+#: (formula, semantics) -> Spot's options under which its trace-check translation finished
+#: within FAST_SECONDS in a bounded child: checked in this process from then on
+_FAST: dict = {}
+#: seconds of translation below which a formula's trace check needs no bounded process
+FAST_SECONDS = 0.05
+#: the trace check's automata, by (formula, semantics, options), of the formulas in _FAST
+_AUTOMATA: OrderedDict = OrderedDict()
+AUTOMATA_CACHE_SIZE = 64
+
+
 def clear_caches() -> None:
-    """Forget every verdict and every unfinished check kept by this process."""
+    """Forget every verdict, every unfinished check and every kept translation of this process."""
     _TRACE_CACHE.clear()
     _SPOT_VERDICTS.clear()
     _IMPOSSIBLE.clear()
+    _FAST.clear()
+    _AUTOMATA.clear()
 
 
 ALIVE = "__alive"
@@ -233,25 +247,39 @@ def spot_accepts_all(formula, words, letters, semantics="ltlf", time_limit: floa
 
 def _bounded_accepts(text, words, letters, semantics, time_limit) -> list[bool]:
     """Spot's verdicts in a bounded process: its fastest translation for QUICK_SECONDS, then
-    its default for the rest of ``time_limit``."""
+    its default for the rest of ``time_limit``. A formula whose translation took at most
+    FAST_SECONDS there is checked in this process from then on (the same translation, so no
+    limit can bind), its automaton kept: a run's checks then start no process."""
     args = (text, [list(w) for w in words], letters, semantics)
     if time_limit is None and MEMORY_LIMIT is None:
         return _spot_accepts_now(*args)
+    fast = _FAST.get((text, semantics))
+    if fast is not None:
+        return _spot_accepts_now(*args, fast, keep=True)
     start = time.perf_counter()
     quick = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit / 2)
     try:
-        return with_time_limit(_spot_accepts_now, args + (CHECK_OPTIONS[0],), quick,
-                               "checking the trace", memory_limit=MEMORY_LIMIT)
+        return _remember_fast(text, semantics, CHECK_OPTIONS[0], with_time_limit(
+            _spot_accepts_timed, args + (CHECK_OPTIONS[0],), quick, "checking the trace",
+            memory_limit=MEMORY_LIMIT))
     except TranslationTimeout:
         pass
     rest = None if time_limit is None else max(time_limit - (time.perf_counter() - start), quick)
     try:
-        return with_time_limit(_spot_accepts_now, args + (CHECK_OPTIONS[1],), rest,
-                               "checking the trace", memory_limit=MEMORY_LIMIT)
+        return _remember_fast(text, semantics, CHECK_OPTIONS[1], with_time_limit(
+            _spot_accepts_timed, args + (CHECK_OPTIONS[1],), rest, "checking the trace",
+            memory_limit=MEMORY_LIMIT))
     except TranslationTimeout as exc:
         if getattr(exc, "seconds", None) is None:  # the memory limit: its own message
             raise
         raise timeout_error("checking the trace", time_limit) from None
+
+
+def _remember_fast(text, semantics, options, answer) -> list[bool]:
+    verdicts, seconds = answer
+    if seconds <= FAST_SECONDS:
+        _FAST[(text, semantics)] = options
+    return verdicts
 
 
 def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None = DEFAULT_TRANSLATE_LIMIT) -> None:
@@ -267,7 +295,31 @@ def prefetch(formula, plans, regions, semantics="ltlf", time_limit: float | None
         pass
 
 
-def _spot_accepts_now(text, words, letters, semantics, options=()) -> list[bool]:
+def _spot_accepts_timed(text, words, letters, semantics, options=()) -> tuple[list[bool], float]:
+    """:func:`_spot_accepts_now` and the seconds its translation took (in the bounded child)."""
+    t0 = time.perf_counter()
+    _translation(text, semantics, options)
+    seconds = time.perf_counter() - t0
+    return _spot_accepts_now(text, words, letters, semantics, options, keep=True), seconds
+
+
+def _translation(text, semantics, options, keep: bool = True):
+    """Spot's automaton of the formula for the trace check (from_ltlf's alive proposition
+    under ltlf), kept per (text, semantics, options) when ``keep``."""
+    import spot
+    key = (text, semantics, tuple(options))
+    aut = _AUTOMATA.get(key)
+    if aut is None:
+        formula = spot.formula(text)
+        aut = spot.translate(formula if semantics == "stutter" else spot.from_ltlf(formula, ALIVE), *options)
+        if keep:
+            _AUTOMATA[key] = aut
+            while len(_AUTOMATA) > AUTOMATA_CACHE_SIZE:
+                _AUTOMATA.popitem(last=False)
+    return aut
+
+
+def _spot_accepts_now(text, words, letters, semantics, options=(), keep: bool = False) -> list[bool]:
     import spot
     formula = spot.formula(text)
     props = sorted({p for a in letters for p in a} | set(fl.atoms(formula)))
@@ -275,13 +327,11 @@ def _spot_accepts_now(text, words, letters, semantics, options=()) -> list[bool]
     def cube(a, extra=()):
         return " & ".join([p if p in a else f"!{p}" for p in props] + list(extra))
 
+    aut = _translation(text, semantics, options, keep)
     if semantics == "stutter":  # the trace, then its last letter forever
-        aut = spot.translate(formula, *options)
-
         def lasso(w):
             return [cube(a) for a in w[:-1]] + [f"cycle{{{cube(w[-1])}}}"]
     else:  # the trace with the alive proposition, then !alive forever
-        aut = spot.translate(spot.from_ltlf(formula, ALIVE), *options)
         dead = " & ".join([f"!{p}" for p in props] + [f"!{ALIVE}"])
 
         def lasso(w):

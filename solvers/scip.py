@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import re
@@ -134,7 +135,9 @@ def _effort(s, trace: _Trace, sizes: dict) -> dict:
             "dual_trace": anytime.thin(anytime.rounded(trace.dual))}
 
 
+@functools.lru_cache(maxsize=1)
 def version() -> str:
+    """SCIP's and pyscipopt's versions (asked once per process: it makes a SCIP model)."""
     return f"SCIP {pyscipopt.Model().version()} (pyscipopt {pyscipopt.__version__})"
 
 

@@ -20,6 +20,21 @@ def pytest_configure(config):
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+@pytest.fixture(autouse=True)
+def _fresh_process_caches():
+    """Each test starts without the footstep builds, polishes and fast trace checks that
+    earlier tests left in this process: a test that plants a fault in the footstep model, the
+    polish or the trace check sees it, not an answer kept from before."""
+    from footstep_ltl import polish, verify
+    from footstep_ltl.encodings import footstep
+    footstep._BUILT.clear()
+    polish._MODELS.clear()
+    polish._POLISHED.clear()
+    verify._FAST.clear()
+    verify._AUTOMATA.clear()
+    yield
+
+
 @pytest.fixture(scope="session")
 def quad():
     """A small test map on which horizons of 5 to 6 satisfy most formulas (solves < 1 s)."""

@@ -39,21 +39,23 @@ def test_the_false_alarm_of_large_multipliers_is_gone():
     assert all(abs(r["objective_polished"] - 15.1537) < 1e-4 for r in rows)  # the independent model's value
 
 
-def test_the_same_discrete_plan_polishes_to_the_same_cost_each_row_its_own_solve(quad, monkeypatch):
-    """Every row polishes its own plan (no value is handed from one row to another), and the
-    same discrete plan of the same footstep model polishes to the same cost."""
+def test_the_same_discrete_plan_is_polished_once_per_process_and_the_reuse_is_recorded(quad, monkeypatch):
+    """The fixed QCQP depends on the footstep model and the binaries only: the rows of one
+    instance with the same discrete plan (every encoding of one formulation) are polished by
+    one solve, the later rows say so (``polish_reused``), and all get the same cost; a row
+    of another formulation (the paper's reference) is another QCQP and gets its own solve."""
     from footstep_ltl import polish as pm
     calls = []
     real = pm.solve_fixed
     monkeypatch.setattr(pm, "solve_fixed", lambda m, extra=None: calls.append(1) or real(m, extra))
-    rows = api.compare(quad.with_(formula="F R4", horizon=5), ALL, reference=None, relaxation=False,
-                       levers=[])["rows"]
+    rows = api.compare(quad.with_(formula="F R4", horizon=5), ALL, relaxation=False, levers=[])["rows"]
     n = len(ALL)
-    assert len(rows) == n and len(calls) >= n and len(calls) % n == 0  # each row its own solves
-    assert len({r["discrete_plan"] for r in rows}) == 1
-    costs = [r["objective_polished"] for r in rows]
-    assert max(costs) - min(costs) <= 1e-9 * max(costs)
-    assert all("polish_cached" not in r for r in rows)
+    assert len(rows) == n + 1 and rows[-1]["formulation"] == "paper"
+    assert len({r["discrete_plan"] for r in rows[:n]}) == 1 and rows[-1]["discrete_plan"] != rows[0]["discrete_plan"]
+    assert [bool(r["polish_reused"]) for r in rows] == [False] + [True] * (n - 1) + [False]
+    assert 2 <= len(calls) <= 4  # one or two Clarabel routes per distinct plan
+    costs = [r["objective_polished"] for r in rows[:n]]
+    assert max(costs) == min(costs)
 
 
 def test_the_plan_digest_names_the_formulation(quad):
@@ -245,6 +247,7 @@ def test_epigraph_slack_in_the_polish_is_not_an_error_but_a_cost_above_it_is(qua
     for shift, route in ((1e-5, "clarabel"), (-1e-5, "scip")):
         monkeypatch.setattr(pm, "solve_fixed", lambda m, extra=None, s=shift: (
             lambda r: (r[0], r[1], r[2] + s, r[3]))(real(m, extra)))
+        pm._POLISHED.clear()  # each planted fault polishes afresh
         row = api.solve(quad.with_(formula="F R4", horizon=5), "direct")
         assert row["polish_ok"] and row["polish_route"] == route, row["polish_message"]
         assert route == "clarabel" or "is above" in row["polish_message"]

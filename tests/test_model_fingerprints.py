@@ -88,3 +88,25 @@ if __name__ == "__main__":  # pragma: no cover - regenerate the record after a d
         sys.exit("usage: python tests/test_model_fingerprints.py --write")
     RECORD.write_text(json.dumps({k: fingerprint(t()) for k, t in cases()}, indent=1, sort_keys=True) + "\n")
     print(f"wrote {RECORD}")
+
+
+def test_a_cached_footstep_build_is_the_same_model_and_a_fresh_copy_each_time():
+    """``build_cached`` hands out copies of one build per (scenario without its formula,
+    formulation): each is the model ``build`` makes, carries the scenario it was asked for,
+    and rows added to one (as an encoding adds them) are not in the next."""
+    from footstep_ltl.encodings import footstep
+    footstep._BUILT.clear()
+    sc = _scenario("quad")
+    first = footstep.build_cached(sc, DEFAULT)
+    assert fingerprint(first.model) == fingerprint(build_footstep(sc, DEFAULT).model)
+    n = first.model.constraints
+    first.model.add_row(first.x[2] - first.y[2], hi=0.0, name="added")
+    first.H[next(iter(first.H))].append(None)
+    other = sc.with_(formula="G !R1")
+    second = footstep.build_cached(other, DEFAULT)
+    assert second.scenario is other and second.model.constraints == n
+    assert fingerprint(second.model) == fingerprint(build_footstep(sc, DEFAULT).model)
+    assert None not in second.H[next(iter(second.H))]
+    assert len(footstep._BUILT) == 1  # the formula is not part of the key
+    third = footstep.build_cached(sc.with_(goal=(0.1, 0.2, 0.0)), DEFAULT)  # another instance
+    assert len(footstep._BUILT) == 2 and fingerprint(third.model) != fingerprint(second.model)

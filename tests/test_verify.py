@@ -145,3 +145,31 @@ def test_a_prefetch_that_spot_does_not_finish_is_not_tried_again_per_plan(monkey
         ok, errors = vf.check_trace(f, t, ["R1", "R2", "R3"], None, "ltlf", 4.0)
         assert not ok and any("impossible" in e for e in errors)
     assert len(calls) == tried == 2  # the quick translation and the default, once
+
+
+def test_a_formula_that_translates_at_once_is_checked_in_process_after_its_first_bounded_check(monkeypatch):
+    """The first trace check of a formula runs in a bounded child; once its translation is
+    known to take no time (FAST_SECONDS) the later checks of the formula start no process, and
+    give the child's verdicts. A formula not known fast is always checked in a child."""
+    from footstep_ltl import formula as fl, verify as vf
+    vf.clear_caches()
+    calls = []
+    real = vf.with_time_limit
+    monkeypatch.setattr(vf, "with_time_limit", lambda *a, **k: calls.append(a[0]) or real(*a, **k))
+    letters = [("R1",), ("R2",), ("R3",)]
+    words = [fl.word(t, None, letters) for t in (["R1", "R2", "R3"], ["R1", "R1", "R3"], ["R3", "R2", "R1"])]
+    f = "F R3 & G !R2"
+    first = vf.spot_accepts_all(f, words[:1], letters, "ltlf", 30.0)
+    assert len(calls) == 1 and first == [False]
+    later = vf.spot_accepts_all(f, words, letters, "ltlf", 30.0)
+    assert len(calls) == 1, "a check of a formula known fast started a process"
+    expected = [vf._spot_accepts_now(f, [list(w)], letters, "ltlf")[0] for w in words]
+    assert later == expected == [False, True, False]
+    assert vf.spot_accepts_all("F R2", words, letters, "stutter", 30.0) == [True, False, True]
+    assert len(calls) == 2  # another (formula, semantics): its own bounded check first
+    vf.clear_caches()
+    monkeypatch.setattr(vf, "FAST_SECONDS", -1.0)  # no translation is fast enough
+    for w in words:
+        vf.spot_accepts_all(f, [w], letters, "ltlf", 30.0)
+    assert len(calls) == 2 + 3
+    vf.clear_caches()
