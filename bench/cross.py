@@ -223,7 +223,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
     pending = {i: ([None] * len(missing), done) for i, missing, done in todo}
     bar = progress_bar(len(todo), quiet)
     with ctrl_c_flag() as stop, contextlib.closing(bar):
-        for run, row in executed(runs, jobs, cluster, stop):
+        for run, row in executed(runs, jobs, cluster, stop, batch_of=lambda r: r.case):
             i, k = slot.pop(id(run))
             rows, done = pending[i]
             rows[k] = row  # in the order of the configurations, whatever order they finish in

@@ -274,42 +274,51 @@ def finished_futures(futures, stop: threading.Event):
         raise_if_stopped(stop)
 
 
-def pooled_runs(runs: list[Run], jobs: int, stop: threading.Event):
-    """(run, future) of each of the runs on a pool of ``jobs`` processes as it finishes,
+def execute_batch(batch: tuple[Run, ...]) -> list[dict]:
+    """The rows of runs executed one after the other in one process (top-level, so a pool's
+    processes can call it): the runs of one instance under several configurations share this
+    process's translation, footstep model and polish."""
+    return [execute(r) for r in batch]
+
+
+def pooled_batches(batches: list[tuple[Run, ...]], jobs: int, stop: threading.Event):
+    """(batch, future) of each batch of runs on a pool of ``jobs`` processes as it finishes,
     surviving a worker that dies (a solver that aborts the process, SIGABRT, or is killed): the
-    pool breaks and every unfinished run fails with BrokenProcessPool. The runs that may have
-    been in flight, the first ``jobs + 1`` unfinished in submission order (the pool hands work
-    out in that order, one ahead of its workers), then run each alone in a fresh process, and
-    the others go on in a fresh pool; a run whose lone process dies gets its infrastructure
-    row. So one run that kills its process costs its own row, not the queue's."""
+    pool breaks and every unfinished batch fails with BrokenProcessPool. The batches that may
+    have been in flight, the first ``jobs + 1`` unfinished in submission order (the pool hands
+    work out in that order, one ahead of its workers), then run run by run, each run alone in
+    a fresh process, and the others go on in a fresh pool; a run whose lone process dies gets
+    its infrastructure row. So one run that kills its process costs its own row, not the
+    queue's."""
     from concurrent.futures.process import BrokenProcessPool
-    queue, alone = list(runs), []
+    queue, alone = list(batches), []
     while queue or alone:
         if alone:
-            batch, width = [alone.pop(0)], 1
+            todo, width = [alone.pop(0)], 1
         else:
-            batch, queue, width = queue, [], jobs
+            todo, queue, width = queue, [], jobs
         with process_pool(width) as pool:
-            futs = {pool.submit(execute, r): r for r in batch}
+            futs = {pool.submit(execute_batch, b): b for b in todo}
             lost = set()
             for fut in finished_futures(futs, stop):
                 if width > 1 and isinstance(fut.exception(), BrokenProcessPool):
                     lost.add(fut)
-                else:  # a row, or a lone run's process lost: its infrastructure row
+                else:  # rows, or a lone run's process lost: its infrastructure row
                     yield futs[fut], fut
-        broken = [r for f, r in futs.items() if f in lost]  # in submission order
-        alone += broken[:jobs + 1]
+        broken = [b for f, b in futs.items() if f in lost]  # in submission order
+        alone += [(r,) for b in broken[:jobs + 1] for r in b]
         queue = broken[jobs + 1:] + queue
 
 
-def _row_of(run: Run, fut) -> dict:
-    """The row a finished future holds, or the infrastructure row of a run that never came back."""
+def _rows_of(batch: tuple[Run, ...], fut) -> list[dict]:
+    """The rows a finished future holds, or the infrastructure rows of runs that never came back."""
     try:
-        return fut.result()
+        rows = fut.result()
     except RemoteInfrastructureError as exc:  # every try failed on a worker
-        return exc.row
+        return [exc.row]
     except Exception as exc:  # noqa: BLE001 - the worker or process was lost, the task refused
-        return infra_row(run, exc)
+        return [infra_row(r, exc) for r in batch]
+    return rows if isinstance(rows, list) else [rows]
 
 
 def _dask_runs(runs: list[Run], cluster: str, stop: threading.Event):
@@ -335,24 +344,41 @@ def _dask_runs(runs: list[Run], cluster: str, stop: threading.Event):
     client.close()
 
 
+def batches_of(runs: list[Run], batch_of=None) -> list[tuple[Run, ...]]:
+    """Consecutive runs with the same ``batch_of(run)`` as one batch (each run alone without)."""
+    out: list[list[Run]] = []
+    for r in runs:
+        if batch_of is not None and out and batch_of(out[-1][-1]) == batch_of(r):
+            out[-1].append(r)
+        else:
+            out.append([r])
+    return [tuple(b) for b in out]
+
+
 def executed(runs: list[Run], jobs: int = 1, cluster: str | None = None,
-             stop: threading.Event | None = None):
+             stop: threading.Event | None = None, batch_of=None):
     """(run, row) of each run as it finishes: in this process (``jobs`` 1), in a pool of
-    ``jobs`` processes (:func:`pooled_runs`), or on a Dask scheduler (``cluster``). Every run
-    yields exactly one row; a run that never came back yields its infrastructure row. Ctrl-C's
-    flag ``stop`` (:func:`ctrl_c_flag`) is looked at between runs and polls: KeyboardInterrupt,
-    no queued run starts and none in flight is yielded. The one executor of ``bench`` and
-    ``cross``: the callers write the rows."""
+    ``jobs`` processes (:func:`pooled_batches`), or on a Dask scheduler (``cluster``). Every
+    run yields exactly one row; a run that never came back yields its infrastructure row.
+    With ``batch_of`` (run -> key), consecutive runs of one key go to one process together
+    (cross: a formula's configurations, which then share its translation and its polish);
+    a batch whose process dies is run again run by run. Ctrl-C's flag ``stop``
+    (:func:`ctrl_c_flag`) is looked at between runs and polls: KeyboardInterrupt, no queued
+    run starts and none in flight is yielded. The one executor of ``bench`` and ``cross``:
+    the callers write the rows."""
     stop = stop or threading.Event()
     local_portfolios(runs, cluster, jobs)
     for r in runs:
         r.jobs = jobs if cluster is None else f"dask:{cluster}"
     if cluster is not None:
         for run, fut in _dask_runs(runs, cluster, stop):
-            yield run, _row_of(run, fut)
+            yield run, _rows_of((run,), fut)[0]
     elif jobs > 1:
-        for run, fut in pooled_runs(runs, jobs, stop):
-            yield run, _row_of(run, fut)
+        for batch, fut in pooled_batches(batches_of(runs, batch_of), jobs, stop):
+            rows = _rows_of(batch, fut)
+            if len(rows) != len(batch):  # pragma: no cover - a batch's task returned no row per run
+                rows = [infra_row(r, RuntimeError("the batch returned no row for this run")) for r in batch]
+            yield from zip(batch, rows)
     else:
         for r in runs:
             raise_if_stopped(stop)

@@ -281,6 +281,16 @@ FIGURES = (time_vs_horizon, binaries_vs_horizon, cactus, time_breakdown, relaxat
 
 #: the figures of :data:`FIGURES` that summarise a whole table (not one per case)
 STUDY_TABLE_FIGURES = (cactus, performance_profile, variability)
+#: the figures of :data:`FIGURES` drawn per case (a figure, a panel or a bar group each)
+PER_CASE_FIGURES = (time_breakdown, relaxation_gaps, times_per_case, plans, anytime_plots)
+#: a table of more cases than this gets its per-case figures only on request (``per_case``):
+#: the grid campaign's 1,000 formulas would be 1,000 plans and anytime plots
+PER_CASE_LIMIT = 40
+
+
+def per_case_skipped(df, per_case: bool) -> bool:
+    """Whether the per-case figures are left out: more than PER_CASE_LIMIT cases, not asked for."""
+    return not per_case and df["case"].nunique() > PER_CASE_LIMIT
 
 
 def default_reference(df) -> dict:
@@ -290,8 +300,10 @@ def default_reference(df) -> dict:
     return {"encoding": "direct"}
 
 
-def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) -> list[Path]:
-    """Every figure of a saved table into ``out``, and summary.md; returns the files written."""
+def draw_all(table: str | Path, out: str | Path, reference: dict | None = None,
+             per_case: bool = False) -> list[Path]:
+    """Every figure of a saved table into ``out``, and summary.md; returns the files written.
+    A table of more than PER_CASE_LIMIT cases gets its per-case figures only with ``per_case``."""
     from .summary import markdown, patterns_markdown, statistics
 
     raw = read_checked(table)
@@ -304,8 +316,10 @@ def draw_all(table: str | Path, out: str | Path, reference: dict | None = None) 
         from . import study
         is_study = study.parse(df) is not None
         # a study table has hundreds of cases: its figures are per family, not per case
+        skip = per_case_skipped(df, per_case)
         for fig in (STUDY_TABLE_FIGURES + study.STUDY_FIGURES) if is_study else FIGURES:
-            fig(df, stage)
+            if not (skip and fig in PER_CASE_FIGURES):
+                fig(df, stage)
         if is_study:
             (stage / "study.md").write_text(f"The encoding study, from `{table}`\n\n" + study.markdown(raw))
         (stage / "summary.md").write_text(f"Summary of `{table}` (medians over repeats and seeds)\n\n"

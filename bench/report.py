@@ -165,22 +165,29 @@ METHOD = """## Method
            floor=figures.PROFILE_FLOOR)
 
 
-def write_report(table: str | Path, out: str | Path, command: str | None = None) -> list[Path]:
-    """``out``/report.md and its figures, from the table alone; returns the files written."""
+def write_report(table: str | Path, out: str | Path, command: str | None = None,
+                 per_case: bool = False) -> list[Path]:
+    """``out``/report.md and its figures, from the table alone; returns the files written. A
+    table of more than figures.PER_CASE_LIMIT cases gets its anytime plots only with ``per_case``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     command = command or f"footstep-ltl report {shlex.quote(str(table))} --out {shlex.quote(str(out))}"
     raw = read(table)
     df = stats.with_configs(raw)
     paths = []
+    skip = figures.per_case_skipped(df, per_case)
     for fig in REPORT_FIGURES:
-        paths += fig(df, out)
+        if not (skip and fig in figures.PER_CASE_FIGURES):
+            paths += fig(df, out)
     suite = _one(raw, "suite", "results")
     md = [f"# Benchmark report: {suite}", ""] + setup(raw, str(table), command) + [""]
     md += ["## Statistics over instances", "", statistics(raw)]
     md += time_breakdown(raw)
     md += per_instance(raw) + ["", "## Figures", ""]
     md += [f"![{p.stem}]({p.name})" for p in paths if p.suffix == ".png"]
+    if skip:
+        md += ["", f"The per-case anytime plots are left out: the table has {df['case'].nunique()} cases, "
+               f"more than {figures.PER_CASE_LIMIT} (`report --per-case` draws them)."]
     md += ["", METHOD]
     report = out / "report.md"
     report.write_text("\n".join(md))

@@ -628,7 +628,7 @@ def cmd_figures(args) -> int:
             raise InputError(f"--reference: expected encoding=NAME, formulation=NAME or solver=NAME, got {args.reference!r}")
         ref = {key: val}
     try:
-        paths = draw_all(args.table, args.out, ref)
+        paths = draw_all(args.table, args.out, ref, per_case=args.per_case)
     except PermissionError as exc:
         raise InputError(f"--out: {args.out}: {exc.strerror}") from None
     for p in paths:
@@ -702,7 +702,7 @@ def cmd_report(args) -> int:
     if not Path(args.table).exists():
         raise InputError(f"{args.table}: no such table")
     out = args.out or str(Path("results") / "reports" / Path(args.table).stem)
-    for p in write_report(args.table, out, _command(args)):
+    for p in write_report(args.table, out, _command(args), per_case=args.per_case):
         print(p)
     return EXIT_PROVEN
 
@@ -913,6 +913,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--out", default="results/figures")
     g.add_argument("--reference", help="configuration the summary's ratios are taken against, "
                    "e.g. formulation=paper (default: paper formulation if present, else encoding=direct)")
+    g.add_argument("--per-case", action="store_true",
+                   help="draw the per-case figures (plans, anytime plots, per-case panels) also for a table of "
+                        "more than 40 cases")
     g.set_defaults(func=cmd_figures)
 
     af = sub.add_parser("auto-fit", help="the auto encoding's rule fitted on a saved table (single best, "
@@ -943,6 +946,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="a self-contained Markdown report of a saved table (no solver needed)")
     rp.add_argument("table")
     rp.add_argument("--out", help="folder of report.md and its figures (default results/reports/TABLE-NAME)")
+    rp.add_argument("--per-case", action="store_true",
+                    help="draw the per-case anytime plots also for a table of more than 40 cases")
     rp.set_defaults(func=cmd_report)
     return p
 

@@ -138,6 +138,25 @@ def test_bench_cli_and_figures_from_saved_table(tmp_path, capsys):
     assert "| quad-N5 | direct-tight |" in summary and "ratio" in summary
 
 
+def test_a_table_of_many_cases_gets_its_per_case_figures_on_request(tmp_path, capsys, monkeypatch):
+    """Per-case figures (plans, anytime plots, per-case panels) are drawn by default only up to
+    PER_CASE_LIMIT cases, so figures and report scale with the table; --per-case draws them."""
+    from footstep_ltl.bench import figures
+    out = tmp_path / "tiny.csv"
+    assert main(["bench", str(_suite(tmp_path)), "--out", str(out), "--quiet"]) == 0
+    monkeypatch.setattr(figures, "PER_CASE_LIMIT", 1)  # three cases: "many" here
+    per_case = ("plan-", "anytime-", "time-breakdown", "relaxation-gaps")
+    for extra, drawn in (([], False), (["--per-case"], True)):
+        for cmd in ("figures", "report"):
+            d = tmp_path / f"{cmd}{len(extra)}"
+            assert main([cmd, str(out), "--out", str(d), *extra]) == 0
+            names = [p.name for p in d.iterdir()]
+            assert any(n.startswith(per_case) for n in names) is drawn, (cmd, extra, names)
+            assert any(n.startswith("cactus") for n in names) or cmd == "report"
+        text = (tmp_path / f"report{len(extra)}" / "report.md").read_text()
+        assert ("`report --per-case` draws them" in text) is not drawn
+
+
 def test_cross_agrees_on_random_formulas(quad_fixed):
     res = cross_mod.cross(quad_fixed.with_(horizon=5), 6, seed=11, size=(4, 10), quiet=True)
     assert res["counts"]["disagree"] == 0
