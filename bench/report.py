@@ -81,7 +81,7 @@ def per_instance(raw: pd.DataFrame) -> list[str]:
 
 
 #: the row's timed parts, in the order a run spends them (the warm start is inside the solve)
-TIME_PARTS = ("translate_seconds", "build_seconds", "solve_seconds", "load_seconds", "anytime_seconds",
+TIME_PARTS = ("setup_seconds", "translate_seconds", "build_seconds", "solve_seconds", "load_seconds", "anytime_seconds",
               "verify_seconds", "polish_seconds", "relaxation_seconds")
 
 

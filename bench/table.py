@@ -105,6 +105,9 @@ class CsvAppender:
             os.close(fd)
 
 
+#: the largest results table read (bytes, uncompressed): the grid campaign's 10,000 rows are 26 MB
+MAX_TABLE_BYTES = 1024 ** 3
+
 #: SCIP reports an unbounded dual bound as +-1e20 (its infinity); tables written before that
 #: was mapped to "none" may hold it, and a gap computed from it
 INFINITE_BOUND = 1e19
@@ -112,7 +115,11 @@ BOUND_GAPS = {"root_bound": "root_gap", "relaxation_bound": "relaxation_gap", "d
 
 
 def read(path: str | Path) -> pd.DataFrame:
-    """Read a results table; JSON columns are parsed back into lists/dicts."""
+    """Read a results table (a path: plain or gzip-compressed CSV; or an open text buffer);
+    JSON columns are parsed back into lists/dicts."""
+    if isinstance(path, (str, Path)):
+        from ..inputs import read_text_input
+        path = io.StringIO(read_text_input(path, "results table", MAX_TABLE_BYTES))
     df = pd.read_csv(path, keep_default_na=True)
     for bound, gap in BOUND_GAPS.items():
         if bound in df.columns:
@@ -318,7 +325,7 @@ def read_checked(path: str | Path) -> pd.DataFrame:
     from ..errors import InputError
     from ..inputs import read_text_input
     from ..solvers import Status
-    text = read_text_input(path, "results table")
+    text = read_text_input(path, "results table", MAX_TABLE_BYTES)
     where = str(path)
     try:
         raw = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)

@@ -114,10 +114,10 @@ def check_formulation(name: str) -> str:
 def build(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str = DEFAULT_FORMULATION,
           translate_time_limit: float | None = DEFAULT_TRANSLATE_LIMIT, semantics: str = "ltlf") -> Instance:
     """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
+    t0 = time.perf_counter()  # the build's time includes Spot's parse of the formula
     check_encoding(encoding)
     check_formulation(formulation)
     f = scenario.parsed_formula()
-    t0 = time.perf_counter()
     fm = build_footstep(scenario, formulation)
     footstep_rows = fm.model.constraints
     facts = ENCODINGS[encoding]().encode(fm, f, translate_time_limit=translate_time_limit,
@@ -179,7 +179,8 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
     check_semantics(semantics)
     check_warm_start(warm_start)
     clock = clock_of(solver, settings)
-    budget = Budget(time_limit, clock)
+    budget = Budget(time_limit, clock)  # the run's clocks start here
+    t_setup = time.perf_counter()
 
     def spot_limit(at_least=0.01):  # Spot's translation and trace check: what is left of the limit
         left = budget.left(at_least)
@@ -192,6 +193,7 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
            "encoding": encoding, "formulation": formulation, "solver": solver, "semantics": semantics,
            "warm_start": warm_start, "clock": clock, "solver_seed": seed,
            "solver_defaults": defaults_of(solver)}
+    row["setup_seconds"] = time.perf_counter() - t_setup  # the row begun, the limits set
     try:
         inst = build(scenario, encoding, formulation, spot_limit(), semantics)
     except TranslationTimeout as exc:
@@ -209,8 +211,9 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
                    build_seconds=None, solve_seconds=None, nodes=None, run_seconds=budget.cpu(),
                    run_wall_seconds=budget.wall(), **formula_size(str(scenario.parsed_formula())))
         return row
+    t0 = time.perf_counter()
     row.update(size_row(inst))
-    row["build_seconds"] = inst.build_seconds
+    row["build_seconds"] = inst.build_seconds + (time.perf_counter() - t0)  # and the model's counts
     left = budget.left(0.01)  # the warm start and the solve share what the build left
     search_start = time.perf_counter()
     if warm_start == "gcs":

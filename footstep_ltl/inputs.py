@@ -8,6 +8,8 @@ command writes a table).
 """
 from __future__ import annotations
 
+import gzip
+import io
 import os
 from pathlib import Path
 import stat
@@ -16,6 +18,8 @@ from .errors import InputError
 
 #: the largest input file read (bytes)
 MAX_INPUT_BYTES = 64 * 1024 * 1024
+#: the first two bytes of a gzip file (RFC 1952)
+GZIP_MAGIC = b"\x1f\x8b"
 
 
 def _why(exc: OSError) -> str:
@@ -42,6 +46,14 @@ def read_text_input(path, what: str, max_bytes: int = MAX_INPUT_BYTES) -> str:
             data = fh.read(max_bytes + 1)
     except OSError as exc:
         raise InputError(f"{where}: cannot read {what}: {_why(exc)}") from None
+    if data[:2] == GZIP_MAGIC:  # a gzip-compressed file (a large saved table): its text, capped too
+        try:
+            with gzip.GzipFile(fileobj=io.BytesIO(data)) as gz:
+                data = gz.read(max_bytes + 1)
+        except (OSError, EOFError) as exc:
+            raise InputError(f"{where}: a damaged gzip file, not a {what} ({exc})") from None
+        if len(data) > max_bytes:
+            raise InputError(f"{where}: more than {max_bytes} bytes uncompressed, more than a {what} may have")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -303,3 +303,27 @@ def test_a_table_written_before_the_clock_column_resumes_without_running_again(t
     _tiny(tmp_path, settings="")
     wall = harness.run_runs(harness.load_suite(str(_tiny(tmp_path, settings=""))).runs, out, resume=True, quiet=True)
     assert [r["clock"] for r in wall] == ["wall"]
+
+
+def test_a_gzip_compressed_table_reads_as_the_table_and_is_never_appended_to(tmp_path, capsys):
+    """A large saved table may be kept gzip-compressed (``TABLE.csv.gz``): every reader sees
+    the same rows (report, figures, auto-fit and field read through ``read_checked``); a
+    damaged file is one line; --out refuses it, so nothing appends to a compressed table."""
+    import gzip
+    from footstep_ltl.bench.table import read_checked
+    out = tmp_path / "t.csv"
+    assert main(["bench", str(_tiny(tmp_path)), "--out", str(out), "--quiet"]) == 0
+    gz = tmp_path / "t.csv.gz"
+    gz.write_bytes(gzip.compress(out.read_bytes()))
+    pd.testing.assert_frame_equal(read_checked(gz), read_checked(out))
+    capsys.readouterr()
+    assert main(["report", str(gz), "--out", str(tmp_path / "rep")]) == 0
+    assert "## Where the wall time went" in (tmp_path / "rep" / "report.md").read_text()
+    bad = tmp_path / "bad.csv.gz"
+    bad.write_bytes(gzip.compress(out.read_bytes())[:200])
+    capsys.readouterr()
+    assert main(["report", str(bad), "--out", str(tmp_path / "rep2")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "damaged gzip" in err[0], err
+    assert main(["bench", str(_tiny(tmp_path)), "--out", str(gz), "--resume", "--quiet"]) == 2
+    assert "must end in .csv" in capsys.readouterr().err
