@@ -124,11 +124,13 @@ def variability(df, out):
     side by side (x: time limit reached)."""
     cases = list(dict.fromkeys(df["case"]))
     configs = _configs(df)
-    fig, axes = plt.subplots(2, 1, figsize=(WIDTH * max(1.0, len(cases) / 5), 4.0), sharex=True)
+    many = len(cases) > PER_CASE_LIMIT  # then no tick per instance, and a figure of bounded width
+    fig, axes = plt.subplots(2, 1, figsize=(WIDTH * min(max(1.0, len(cases) / 5), 8.0), 4.0), sharex=True)
+    where = {c: i for i, c in enumerate(cases)}
     width = 0.8 / max(1, len(configs))
     for j, (e, enc) in enumerate(configs):
         d = df[df["config"] == e]
-        x = np.array([cases.index(c) for c in d["case"]]) - 0.4 + (j + 0.5) * width
+        x = np.array([where[c] for c in d["case"]]) - 0.4 + (j + 0.5) * width
         lim = ~d["status"].map(lambda s: Status(s).proven).to_numpy()
         for ax, col in zip(axes, ("solve_seconds", "nodes")):
             y = d[col].to_numpy(dtype=float)
@@ -139,7 +141,10 @@ def variability(df, out):
         ax.set_yscale("log")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3, which="both", axis="y")
-    axes[1].set_xticks(range(len(cases)), cases, rotation=35, ha="right")
+    if many:
+        axes[1].set_xlabel(f"the {len(cases)} instances, in the table's order")
+    else:
+        axes[1].set_xticks(range(len(cases)), cases, rotation=35, ha="right")
     axes[0].legend(ncol=2, fontsize=5)
     axes[0].set_title("one point per seed (x: stopped at the time limit)")
     return save_figure(fig, out, "variability")

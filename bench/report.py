@@ -59,8 +59,14 @@ def setup(raw: pd.DataFrame, table: str, command: str) -> list[str]:
     return lines
 
 
-def per_instance(raw: pd.DataFrame) -> list[str]:
-    """Per instance and configuration: the spread over seeds."""
+def per_instance(raw: pd.DataFrame, per_case: bool = True) -> list[str]:
+    """Per instance and configuration: the spread over seeds (without ``per_case``, a table
+    of more than figures.PER_CASE_LIMIT instances gets a line saying how to list them)."""
+    n = raw["case"].nunique()
+    if not per_case and n > figures.PER_CASE_LIMIT:
+        return ["## Per instance: the spread over seeds", "",
+                f"Left out: the table has {n} instances, more than {figures.PER_CASE_LIMIT} "
+                "(`report --per-case` lists each instance's spread)."]
     rn = stats.runs(raw)
     lines = ["## Per instance: the spread over seeds", "",
              "Median over seeds, with the smallest and largest in brackets; time PAR1.", "",
@@ -168,7 +174,8 @@ METHOD = """## Method
 def write_report(table: str | Path, out: str | Path, command: str | None = None,
                  per_case: bool = False) -> list[Path]:
     """``out``/report.md and its figures, from the table alone; returns the files written. A
-    table of more than figures.PER_CASE_LIMIT cases gets its anytime plots only with ``per_case``."""
+    table of more than figures.PER_CASE_LIMIT cases gets its anytime plots and its per-instance
+    table only with ``per_case``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     command = command or f"footstep-ltl report {shlex.quote(str(table))} --out {shlex.quote(str(out))}"
@@ -183,7 +190,7 @@ def write_report(table: str | Path, out: str | Path, command: str | None = None,
     md = [f"# Benchmark report: {suite}", ""] + setup(raw, str(table), command) + [""]
     md += ["## Statistics over instances", "", statistics(raw)]
     md += time_breakdown(raw)
-    md += per_instance(raw) + ["", "## Figures", ""]
+    md += per_instance(raw, per_case) + ["", "## Figures", ""]
     md += [f"![{p.stem}]({p.name})" for p in paths if p.suffix == ".png"]
     if skip:
         md += ["", f"The per-case anytime plots are left out: the table has {df['case'].nunique()} cases, "

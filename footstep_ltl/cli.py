@@ -947,7 +947,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("table")
     rp.add_argument("--out", help="folder of report.md and its figures (default results/reports/TABLE-NAME)")
     rp.add_argument("--per-case", action="store_true",
-                    help="draw the per-case anytime plots also for a table of more than 40 cases")
+                    help="the per-case anytime plots and per-instance table also for a table of more than 40 cases")
     rp.set_defaults(func=cmd_report)
     return p
 
