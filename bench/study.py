@@ -90,7 +90,7 @@ def with_total_time(d: pd.DataFrame) -> pd.DataFrame:
 
 
 def families_in(d: pd.DataFrame) -> list[str]:
-    from ..families import FAMILIES
+    from .families import FAMILIES
     seen = list(dict.fromkeys(d["family"]))
     return [f for f in FAMILIES if f in seen] + [f for f in seen if f not in FAMILIES]
 

@@ -24,7 +24,7 @@ from .verify import extract_plan, prefetch, residual, verify
 from .agreement import Verdict, judge, status_of
 from . import gcs, warmstart
 from .warmstart import wanted
-from .families import size as formula_size
+from .formula import size as formula_size
 from .tolerances import IMPROVEMENT_EPS, MIP_GAP
 from .limits import DEFAULT_TRANSLATE_LIMIT
 

@@ -8,7 +8,7 @@ from footstep_ltl.bench.generators import GENERATORS
 from footstep_ltl.bench.generators.families import lanes, locations, minimal_horizon, MARGIN
 from footstep_ltl.bench.harness import load_suite
 from footstep_ltl.errors import InputError
-from footstep_ltl.families import FAMILIES, family, size
+from footstep_ltl.bench.families import FAMILIES, family, size
 from footstep_ltl.scenario import from_dict
 
 

@@ -27,7 +27,7 @@ ALLOWED = {
     "top": {"core", "encodings", "automata", "solvers", "api", "bench", "top"},
 }
 CORE = {"errors", "registry", "tolerances", "limits", "timelimit", "formula", "patterns", "scenario", "status", "anytime", "inputs"}
-API = {"api", "verify", "warmstart", "gcs", "polish", "agreement", "families", "portfolio"}
+API = {"api", "verify", "warmstart", "gcs", "polish", "agreement", "portfolio"}
 TOP = {"cli", "dataframes"}
 
 

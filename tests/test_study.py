@@ -118,7 +118,7 @@ def test_auto_falls_back_when_the_automaton_takes_longer_than_its_probe(monkeypa
     monkeypatch.setattr(tr, "_CACHE", {})
     # a formula whose minimal DFA takes Spot seconds (the catalogue's strict ordered visit, 5 stones)
     from footstep_ltl.bench.generators.families import lanes, locations
-    from footstep_ltl.families import family
+    from footstep_ltl.bench.families import family
     from footstep_ltl.scenario import from_dict
     text = family("strict-ordered-visit").formula(5, locations(5))
     sc = from_dict(lanes(5, 12, text), "probe")

@@ -74,7 +74,7 @@ def test_trace_check_finishes_where_spots_default_translation_is_slow():
     checked (accepted and rejected alike) within a 3 s limit."""
     from footstep_ltl import verify as vf
     from footstep_ltl.bench.generators.families import locations
-    from footstep_ltl.families import family
+    from footstep_ltl.bench.families import family
     locs = locations(7)
     f = spot.formula(family("ccj-alpha").formula(7, locs))
     a, b = locs[1::2], locs[0::2]

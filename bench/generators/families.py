@@ -1,5 +1,5 @@
 """``families``: the encoding study's instances, a formula family of size k on a two-lane
-stepping-stone map with 2k + 2 stones (:mod:`footstep_ltl.families`).
+stepping-stone map with 2k + 2 stones (:mod:`footstep_ltl.bench.families`).
 
 ``lanes(k)``: columns 0..k of two square stones each (side 0.45 m, pitch 0.5 m): Ai on the
 right lane (y in [0, 0.45]), Bi on the left lane (y in [0.5, 0.95]); the start's left foot
@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 
 from ...errors import InputError
-from ...families import FAMILIES, WINDOW_START, family
+from ..families import FAMILIES, WINDOW_START, family
 from ...tolerances import ROUNDING_EPS
 from .base import GENERATORS, Generator, as_list
 

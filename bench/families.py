@@ -41,9 +41,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from .errors import InputError
-from .patterns import Mission
-from .formula import size  # noqa: F401  (the families' sizes; re-exported)
+from ..errors import InputError
+from ..patterns import Mission
+from ..formula import size  # noqa: F401  (the families' sizes; re-exported)
 
 #: the footstep (0-based) at which the ``window`` family's window opens
 WINDOW_START = 2
@@ -136,8 +136,8 @@ def measure(names=None, ks=range(1, 9), time_limit: float = 60.0) -> list[dict]:
     """For each family and k: the formula's size (Spot's length, distinct subformulas) and the
     automaton the product encodings use (the project's minimal DFA over the 2k + 2 regions
     of the ``families`` map, trimmed, :func:`footstep_ltl.automata.translate.translate`)."""
-    from .automata.translate import translate
-    from .errors import TranslationTimeout
+    from ..automata.translate import translate
+    from ..errors import TranslationTimeout
     rows = []
     for name in names or FAMILIES:
         for k in ks:
@@ -154,7 +154,7 @@ def measure(names=None, ks=range(1, 9), time_limit: float = 60.0) -> list[dict]:
     return rows
 
 
-if __name__ == "__main__":  # python -m footstep_ltl.families: the size table
+if __name__ == "__main__":  # python -m footstep_ltl.bench.families: the size table
     import pandas as pd
     df = pd.DataFrame(measure())
     for col in ("formula_length", "formula_subformulas", "automaton_states"):
