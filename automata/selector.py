@@ -26,6 +26,10 @@ encoding builds the model, so ``auto`` is exact whenever the encodings are.
 """
 from __future__ import annotations
 
+import hashlib
+import json
+from pathlib import Path
+
 from .. import formula as fl
 from ..encodings.base import ENCODINGS, Encoding
 from ..errors import TranslationTimeout
@@ -60,8 +64,45 @@ TREE_OPERATORS = ("F", "G", "U", "X", "Not", "And", "Or")
 #: what a tree may split on (:func:`tree_features`)
 TREE_FEATURES = ("formula_subformulas", "formula_length", "horizon", *TREE_OPERATORS,
                  *(f"{op}_per_subformula" for op in TREE_OPERATORS))
-#: ``auto``'s trees per base model: ``footstep-ltl auto-fit results/encoding-study.csv`` (its
-#: line ``trees = ``; at least 8 of the study's instances per leaf). A node is (feature,
+def _node(t, where: str):
+    """A tree from its JSON form (lists) into tuples, checked: a node [feature, threshold,
+    left, right] on a feature of TREE_FEATURES, a leaf ["leaf", encoding]."""
+    if not isinstance(t, list) or not t:
+        raise ValueError(f"{where}: a node is a list, not {t!r}")
+    if t[0] == "leaf":
+        if len(t) != 2 or not isinstance(t[1], str):
+            raise ValueError(f"{where}: a leaf is [\"leaf\", ENCODING], not {t!r}")
+        return ("leaf", t[1])
+    if len(t) != 4 or t[0] not in TREE_FEATURES or not isinstance(t[1], (int, float)):
+        raise ValueError(f"{where}: a node is [FEATURE, THRESHOLD, LEFT, RIGHT] on a feature of "
+                         f"{', '.join(TREE_FEATURES)}, not {t[:2]!r}")
+    return (t[0], float(t[1]), _node(t[2], where), _node(t[3], where))
+
+
+def load_trees(path) -> dict[str, tuple]:
+    """The trees of a JSON file written by ``auto-fit --write-trees``, per base model."""
+    data = json.loads(Path(path).read_text())
+    return {h: _node(t, f"{path}: trees.{h}") for h, t in data["trees"].items()}
+
+
+def trees_json(trees: dict, tables: list, command: str) -> str:
+    """The JSON form of ``trees`` (as :func:`load_trees` reads it), with the tables they were
+    fitted on and each table's SHA-256 digest."""
+    def node(t):
+        return ["leaf", t[1]] if t[0] == "leaf" else [t[0], float(t[1]), node(t[2]), node(t[3])]
+    digests = [hashlib.sha256(Path(p).read_bytes()).hexdigest() for p in tables]
+    return json.dumps({"about": TREES_ABOUT, "trees": {h: node(t) for h, t in trees.items()},
+                       "fitted_on": {"tables": [str(p) for p in tables], "sha256": digests, "command": command}},
+                      indent=2) + "\n"
+
+
+TREES_ABOUT = ("auto's trees per base model (the scenario's heading): a node is [feature, threshold, the "
+               "tree where feature <= threshold, the tree where it is above], a leaf [\"leaf\", encoding]; "
+               "written by footstep-ltl auto-fit --write-trees")
+#: the shipped trees' file (package data), written by ``auto-fit --write-trees``
+TREES_FILE = Path(__file__).with_name("auto_trees.json")
+#: ``auto``'s trees per base model, read from :data:`TREES_FILE`: ``footstep-ltl auto-fit
+#: results/encoding-study.csv`` (its line ``trees = ``; at least 8 of the study's instances per leaf). A node is (feature,
 #: threshold, the tree where feature <= threshold, the tree where it is above), a leaf
 #: ("leaf", encoding). Measured (shifted geometric mean total time; a product leaf charged as
 #: auto runs it): on the study's instances 1.426 s against ``direct``'s 1.539 s and the virtual
@@ -71,14 +112,7 @@ TREE_FEATURES = ("formula_subformulas", "formula_length", "horizon", *TREE_OPERA
 #: other maps, horizons and patterns, run beside the four encodings, 1.012 times the single
 #: best (direct-tight) and 0.913 times ``direct``; fitted without a family and timed on it,
 #: 0.994 times ``direct``
-TREES: dict[str, tuple] = {
-    "fixed": ("horizon", 13.0,
-              ("And_per_subformula", 0.22580645161290322, ("leaf", "direct-tight"), ("leaf", "direct")),
-              ("And_per_subformula", 0.3142857142857143, ("leaf", "direct-tight"), ("leaf", "direct"))),
-    "free": ("And_per_subformula", 0.2692307692307692,
-             ("formula_subformulas", 3.0, ("leaf", "product"), ("leaf", "direct-tight")),
-             ("F_per_subformula", 0.35294117647058826, ("leaf", "direct"), ("leaf", "product-relaxed"))),
-}
+TREES: dict[str, tuple] = load_trees(TREES_FILE)
 #: a tree's choice when its leaf names a product encoding and Spot's translation does not
 #: finish within PROBE_SECONDS
 TREE_FALLBACK = "direct"

@@ -575,6 +575,9 @@ def cmd_auto_fit(args) -> int:
                                  one_formulation, render_drift, render_models, render_trees, reproducible,
                                  tree_measure)
     from .bench.table import read_checked
+    from pathlib import Path
+    if args.write_trees:
+        check_output(args.write_trees, "write_trees", (".json",))
     tables = []
     for path in args.table:
         df = read_checked(path)
@@ -604,6 +607,12 @@ def cmd_auto_fit(args) -> int:
     print(render_models(res, reproducible(df, encs), held_out_families(m)))
     if trees is not None:
         print(render_trees(trees))
+    if args.write_trees:
+        from .automata.selector import trees_json
+        if trees is None:
+            raise InputError(f"{where}: no formula and horizon columns, so no trees to write", param="write_trees")
+        Path(args.write_trees).write_text(trees_json(trees["trees"], args.table, _command(args)))
+        print(f"wrote the trees to {args.write_trees}")
     if args.held_out:
         from .bench.selector import render_elsewhere, trees_elsewhere
         if trees is None:
@@ -925,6 +934,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "tables ran is printed)")
     af.add_argument("--held-out", metavar="TABLE", help="also time the trees fitted here, and auto's shipped "
                     "ones, on this table's runs (instances they were not fitted on)")
+    af.add_argument("--write-trees", metavar="FILE.json", help="write the trees fitted here as auto reads them, "
+                    "with the SHA-256 of each table (automata/auto_trees.json is the shipped file)")
     af.set_defaults(func=cmd_auto_fit)
 
     gb = sub.add_parser("gcs-bounds", help="product-gcs's relaxation bound (the gcs method's) on every instance "

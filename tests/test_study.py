@@ -176,6 +176,34 @@ def test_the_shipped_trees_are_the_ones_auto_fit_finds_on_the_study():
     assert math.isnan(res["auto_time"]) and "as shipped" not in selector.render_trees(res)
 
 
+def test_the_shipped_trees_are_data_recording_the_table_they_were_fitted_on():
+    """auto's trees live in automata/auto_trees.json, written by ``auto-fit --write-trees``;
+    it names the table and its SHA-256, which is the saved study table's (so the test above
+    refits exactly that table)."""
+    import hashlib
+    import json
+    data = json.loads(auto.TREES_FILE.read_text())
+    assert auto.load_trees(auto.TREES_FILE) == auto.TREES
+    assert data["fitted_on"]["tables"] == ["results/encoding-study.csv"]
+    assert data["fitted_on"]["sha256"] == [hashlib.sha256((RESULTS / "encoding-study.csv").read_bytes()).hexdigest()]
+
+
+@pytest.mark.fast
+def test_write_trees_round_trips_and_a_bad_tree_file_is_refused(tmp_path):
+    import json
+    table = tmp_path / "t.csv"
+    table.write_text("x\n")
+    text = auto.trees_json(auto.TREES, [table], "a command")
+    out = tmp_path / "trees.json"
+    out.write_text(text)
+    assert auto.load_trees(out) == auto.TREES
+    assert json.loads(text)["fitted_on"]["command"] == "a command"
+    for bad in (["leaf"], ["nofeature", 1.0, ["leaf", "direct"], ["leaf", "direct"]], ["horizon", "x", [], []]):
+        out.write_text(json.dumps({"trees": {"fixed": bad}}))
+        with pytest.raises(ValueError, match="trees.fixed"):
+            auto.load_trees(out)
+
+
 def test_study_figures_are_drawn_from_a_table(tmp_path):  # 8 s of matplotlib: the full suite
     rows = []
     for fam in ("visit", "sequenced-visit"):
