@@ -181,7 +181,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
     encodings = api.default_encodings() if encodings is None else list(encodings)
     for e in encodings:
         api.check_encoding(e)
-    api.check_formulation(formulation)
+    formulation = api.check_formulation(formulation)
     api.check_semantics(semantics)
     if formulas is None:  # with contact ordering the feet are propositions too
         props = scenario.propositions if scenario.contact_ordering else scenario.region_names
@@ -190,7 +190,7 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
     first, end = part or (0, len(formulas))
     index = range(first, min(end, len(formulas)))
     if reference is not None:
-        api.check_formulation(reference)
+        reference = api.check_formulation(reference)
     configs = ([(e, formulation) for e in encodings] if configurations is None
                else api.parse_configurations(configurations, formulation))
     ref = (api.REFERENCE_ENCODING, reference)

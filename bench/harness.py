@@ -133,12 +133,12 @@ def _cross_entries(data: dict, where: str) -> list[dict]:
         try:
             if entry["reference"] is not None:
                 try:
-                    api.check_formulation(entry["reference"])
+                    entry["reference"] = api.check_formulation(entry["reference"])
                 except InputError as exc:
                     raise InputError(f"reference: {exc.message} (or \"none\")") from None
             for e in entry["encodings"]:
                 api.check_encoding(e)
-            api.check_formulation(entry["formulation"])
+            entry["formulation"] = api.check_formulation(entry["formulation"])
             if "configurations" in entry:
                 api.parse_configurations(entry["configurations"], entry["formulation"])
             api.check_semantics(entry["semantics"])
@@ -194,8 +194,7 @@ def _case_runs(suite: str, data: dict, case: dict, where: str, rounds: tuple[int
     forms = case.get("formulations", data.get("formulations", [DEFAULT_FORMULATION]))
     for e in encs:
         api.check_encoding(e)
-    for form in forms:
-        api.check_formulation(form)
+    forms = list(dict.fromkeys(api.check_formulation(form) for form in forms))  # one name per model
     warms = case.get("warm_starts", data.get("warm_starts", ["auto"]))
     if not isinstance(warms, list) or not warms:
         raise InputError(f"warm_starts: expected a list of {', '.join(warmstart.MODES)}, got {warms!r}")

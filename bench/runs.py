@@ -1,6 +1,7 @@
 """A benchmark run: one solve of one instance, as the harness executes it and the tables key it."""
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 import hashlib
 import json
@@ -42,6 +43,11 @@ class Run:
     relaxation: bool = True
     #: a race of this many solver seeds, one process each (footstep_ltl.portfolio); None: one
     portfolio: int | None = None
+
+    def __post_init__(self):
+        from ..encodings.footstep import canonical_formulation
+        with contextlib.suppress(ValueError):  # a bad name is refused where it is checked
+            self.formulation = canonical_formulation(self.formulation)
 
     #: the columns that identify a run in a table (for --resume): everything that makes two
     #: runs different, as the table writes it
@@ -85,8 +91,9 @@ class Run:
 
     @staticmethod
     def key_of(row: dict) -> tuple[str, ...]:
-        """The key of a run or of a table row (read back as text): None and NaN are empty."""
-        return tuple(key_cell(row.get(k)) for k in Run.KEY)
+        """The key of a run or of a table row (read back as text): None and NaN are empty; a
+        formulation under its canonical name (a table may have written another order)."""
+        return tuple(key_cell(canonical_name(row.get(k)) if k == "formulation" else row.get(k)) for k in Run.KEY)
 
 
 #: the scenario file's keys that name or describe an instance without changing it
@@ -108,3 +115,14 @@ def key_cell(v) -> str:
     if isinstance(v, float) and v.is_integer():
         return repr(v)
     return str(v)
+
+
+def canonical_name(formulation):
+    """A formulation's canonical name, or the value itself where it is not one (empty, foreign)."""
+    if not isinstance(formulation, str) or not formulation:
+        return formulation
+    from ..encodings.footstep import canonical_formulation
+    try:
+        return canonical_formulation(formulation)
+    except ValueError:
+        return formulation

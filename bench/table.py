@@ -15,7 +15,7 @@ from functools import lru_cache
 
 import pandas as pd
 
-from .runs import Run, instance_digest
+from .runs import Run, canonical_name, instance_digest
 
 #: columns stored as JSON text in CSV
 JSON_COLUMNS = ("trace", "feet", "footsteps", "scenario_data", "problems", "incumbent_trace", "dual_trace")
@@ -121,6 +121,8 @@ def read(path: str | Path) -> pd.DataFrame:
         from ..inputs import read_text_input
         path = io.StringIO(read_text_input(path, "results table", MAX_TABLE_BYTES))
     df = pd.read_csv(path, keep_default_na=True)
+    if "formulation" in df.columns:  # one name per model, whatever order an older table wrote
+        df["formulation"] = df["formulation"].map(canonical_name)
     for bound, gap in BOUND_GAPS.items():
         if bound in df.columns:
             inf = pd.to_numeric(df[bound], errors="coerce").abs() >= INFINITE_BOUND

@@ -62,6 +62,17 @@ FORMULATIONS = ("tight", "paper")
 DEFAULT_FORMULATION = "tight+theta+prune+adj+mc+sector"
 
 
+def canonical_formulation(text: str) -> str:
+    """One name per model: the levers of ``text`` in the default formulation's order, then any
+    other in the order their hooks run (``Lever.order``), so 'tight+mc+theta' is
+    'tight+theta+mc'. Every name in the tables written so far is already canonical. Raises
+    ValueError as :func:`parse_formulation` does."""
+    base, levers = parse_formulation(text)
+    default = DEFAULT_FORMULATION.split("+")[1:]
+    rest = [cls.name for cls in in_order(levers) if cls.name not in default]
+    return "+".join([base] + [lv for lv in default if lv in levers] + rest)
+
+
 def parse_formulation(text: str) -> tuple[str, frozenset[str]]:
     """'tight+theta+mc' -> ('tight', {'theta', 'mc'}); raises ValueError on unknown parts."""
     base, *levers = text.split("+")

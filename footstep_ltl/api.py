@@ -11,7 +11,7 @@ from . import formula as fl
 from . import solvers
 from .encodings import ENCODINGS
 from .encodings.base import DEFAULT_ENCODING
-from .encodings.footstep import DEFAULT_FORMULATION, build_cached as build_footstep, parse_formulation
+from .encodings.footstep import DEFAULT_FORMULATION, build_cached as build_footstep, canonical_formulation, parse_formulation
 from .encodings.levers import LEVERS
 from .encodings.model import Expr, sum_exprs
 from .errors import EncodingTooLarge, InputError, TranslationTimeout
@@ -104,11 +104,11 @@ def check_warm_start(mode) -> str | bool:
 
 
 def check_formulation(name: str) -> str:
+    """The formulation's canonical name (:func:`canonical_formulation`), or InputError."""
     try:
-        parse_formulation(name)
+        return canonical_formulation(name)
     except ValueError as exc:
         raise InputError(str(exc), "formulation") from None
-    return name
 
 
 def build(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str = DEFAULT_FORMULATION,
@@ -116,7 +116,7 @@ def build(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
     """The solver-neutral model of (scenario, its formula, encoding, formulation)."""
     t0 = time.perf_counter()  # the build's time includes Spot's parse of the formula
     check_encoding(encoding)
-    check_formulation(formulation)
+    formulation = check_formulation(formulation)
     f = scenario.parsed_formula()
     fm = build_footstep(scenario, formulation)
     footstep_rows = fm.model.constraints
@@ -178,6 +178,7 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
     """
     check_semantics(semantics)
     check_warm_start(warm_start)
+    formulation = check_formulation(formulation)  # one name per model in every row
     clock = clock_of(solver, settings)
     budget = Budget(time_limit, clock)  # the run's clocks start here
     t_setup = time.perf_counter()
@@ -451,12 +452,11 @@ def compare(scenario: Scenario, encodings=None, formulation: str = DEFAULT_FORMU
     for e in encodings:
         check_encoding(e)
     check_warm_start(warm_start)
+    formulation = check_formulation(formulation)
     if reference is not None:
-        check_formulation(reference)
+        reference = check_formulation(reference)
     levers = extra_levers(formulation) if levers is None else list(levers)
-    forms = [formulation + "+" + lv for lv in levers]
-    for form in forms:
-        check_formulation(form)
+    forms = [check_formulation(formulation + "+" + lv) for lv in levers]
     rows = [solve(scenario, e, formulation, solver, time_limit, settings, semantics=semantics,
                   warm_start=warm_start, seed=seed, relaxation=relaxation) for e in encodings]
     rows += [solve(scenario, REFERENCE_ENCODING, form, solver, time_limit, settings, semantics=semantics,

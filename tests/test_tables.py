@@ -327,3 +327,29 @@ def test_a_gzip_compressed_table_reads_as_the_table_and_is_never_appended_to(tmp
     assert len(err) == 1 and "damaged gzip" in err[0], err
     assert main(["bench", str(_tiny(tmp_path)), "--out", str(gz), "--resume", "--quiet"]) == 2
     assert "must end in .csv" in capsys.readouterr().err
+
+
+def test_one_model_is_one_configuration_whatever_order_its_levers_are_named_in(tmp_path, capsys):
+    """A formulation's levers in canonical order wherever a name is parsed: the run, its row
+    and its key; a table written with another order reads, and resumes, as the canonical name."""
+    from footstep_ltl import api
+    from footstep_ltl.bench.runs import Run
+    from footstep_ltl.encodings.footstep import DEFAULT_FORMULATION, canonical_formulation
+    from footstep_ltl.scenario import load
+    assert canonical_formulation("tight+mc+theta") == "tight+theta+mc"
+    assert canonical_formulation(DEFAULT_FORMULATION) == DEFAULT_FORMULATION
+    assert canonical_formulation("tight+log+hull+sector+mc+adj+prune+theta") == DEFAULT_FORMULATION + "+hull+log"
+    row = api.solve(load(QUAD).with_(horizon=5, formula="F R4"), "direct", "tight+mc+theta", relaxation=False)
+    assert row["formulation"] == "tight+theta+mc"
+    assert Run.key_of({"formulation": "tight+mc+theta"}) == Run.key_of({"formulation": "tight+theta+mc"})
+    suite = tmp_path / "s.toml"
+    suite.write_text(f'name = "s"\nencodings = ["direct"]\nformulations = ["tight+mc+theta", "tight+theta+mc"]\n'
+                     f'time_limit = 30.0\n[[cases]]\nscenario = "{QUAD}"\nhorizons = [5]\n')
+    runs = harness.load_suite(str(suite)).runs
+    assert [r.formulation for r in runs] == ["tight+theta+mc"]  # one model, one run
+    out = tmp_path / "t.csv"
+    harness.run_runs(runs, out, quiet=True)
+    text = out.read_text()
+    out.write_text(text.replace("tight+theta+mc", "tight+mc+theta"))  # as another order was written
+    assert list(read(out)["formulation"]) == ["tight+theta+mc"]
+    assert harness.run_runs(harness.load_suite(str(suite)).runs, out, resume=True, quiet=True) == []
