@@ -153,6 +153,8 @@ def test_a_formula_that_translates_at_once_is_checked_in_process_after_its_first
     give the child's verdicts. A formula not known fast is always checked in a child."""
     from footstep_ltl import formula as fl, verify as vf
     vf.clear_caches()
+    # "at once" set far above any translation here, so a busy machine cannot change the verdict
+    monkeypatch.setattr(vf, "FAST_SECONDS", 60.0)
     calls = []
     real = vf.with_time_limit
     monkeypatch.setattr(vf, "with_time_limit", lambda *a, **k: calls.append(a[0]) or real(*a, **k))
