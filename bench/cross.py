@@ -29,7 +29,7 @@ from ..formula import atoms, to_text
 from ..solvers import DEFAULT_SOLVER, Status
 from ..inputs import read_text_input
 from ..limits import MAX_SEED
-from .executor import ctrl_c_flag, executed, local_portfolios, progress_bar
+from .executor import ctrl_c_flag, executed, progress_bar
 from .runs import Run
 from .table import appender, done_keys, key_rows, prepare, read
 
@@ -218,7 +218,6 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
         else:
             _tally(state, formulas[i], done)
     runs = [r for _, missing, _ in todo for r in missing]
-    local_portfolios(runs, cluster, jobs)
     slot = {id(r): (i, k) for i, missing, _ in todo for k, r in enumerate(missing)}
     pending = {i: ([None] * len(missing), done) for i, missing, done in todo}
     bar = progress_bar(len(todo), quiet)

@@ -26,7 +26,7 @@ from .generators import GENERATORS
 from .generators.base import as_list
 from . import schema
 from .runs import Run
-from .executor import SETTINGS_DIALECT, ctrl_c_flag, executed, local_portfolios, progress_bar
+from .executor import SETTINGS_DIALECT, ctrl_c_flag, executed, progress_bar
 from .table import appender, done_keys, drop_status
 
 
@@ -258,7 +258,6 @@ def run_runs(runs: list[Run], out: str | Path, jobs: int = 1, cluster: str | Non
         drop_status(out, Status.INFRA_ERROR)
         have = done_keys(out)
         runs = [r for r in runs if r.key() not in have]
-    local_portfolios(runs, cluster, jobs)
     rows = []
     bar = progress_bar(len(runs), quiet)
     with ctrl_c_flag() as stop, contextlib.closing(bar):

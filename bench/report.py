@@ -62,10 +62,9 @@ def setup(raw: pd.DataFrame, table: str, command: str) -> list[str]:
 def per_instance(raw: pd.DataFrame, per_case: bool = True) -> list[str]:
     """Per instance and configuration: the spread over seeds (without ``per_case``, a table
     of more than figures.PER_CASE_LIMIT instances gets a line saying how to list them)."""
-    n = raw["case"].nunique()
-    if not per_case and n > figures.PER_CASE_LIMIT:
+    if figures.per_case_skipped(raw, per_case):
         return ["## Per instance: the spread over seeds", "",
-                f"Left out: the table has {n} instances, more than {figures.PER_CASE_LIMIT} "
+                f"Left out: the table has {raw['case'].nunique()} instances, more than {figures.PER_CASE_LIMIT} "
                 "(`report --per-case` lists each instance's spread)."]
     rn = stats.runs(raw)
     lines = ["## Per instance: the spread over seeds", "",
@@ -104,7 +103,8 @@ def time_breakdown(raw: pd.DataFrame) -> list[str]:
                      .fillna(pd.to_numeric(d.get("translate_seconds"), errors="coerce")))
     parts = [c for c in TIME_PARTS if c in d.columns]
     num = d[parts + ["run_wall_seconds"]].apply(pd.to_numeric, errors="coerce").fillna(0.0)
-    num["outside"] = (num["run_wall_seconds"] - num[parts].sum(axis=1)).clip(lower=0.0)
+    miss = num["run_wall_seconds"] - num[parts].sum(axis=1)  # what no part holds, per row
+    num["outside"] = miss.clip(lower=0.0)
     cols = parts + ["outside"]
     head = [c.removesuffix("_seconds") for c in parts] + ["in no column"]
     lines = ["## Where the wall time went", "",
@@ -118,7 +118,7 @@ def time_breakdown(raw: pd.DataFrame) -> list[str]:
         cells = [f"{g[c].sum():.1f} ({g[c].sum() / wall:.0%})" if wall > 0 else f"{g[c].sum():.1f}" for c in cols]
         lines.append(f"| {conf} | {len(g)} | {wall:.1f} | " + " | ".join(cells) + " |")
     wall = num["run_wall_seconds"]
-    off = (wall - num[parts].sum(axis=1)).abs() > ROW_SHARE * wall
+    off = miss.abs() > ROW_SHARE * wall
     outside = wall.sum() - num["solve_seconds"].sum() if "solve_seconds" in num else float("nan")
     lines += ["", f"Outside `solve_seconds`: {outside:.1f} s, {outside / wall.sum():.1%} of the rows' wall time. "
               f"Rows whose parts miss their wall time by more than {ROW_SHARE:.0%}: {int(off.sum())} of {len(num)}."

@@ -489,12 +489,13 @@ def _bench_cross(suite, args) -> int:
 
 def cmd_bench(args) -> int:
     from .bench import harness
+    from .bench.executor import local_portfolios
     from .bench.table import prepare, read, write_parquet
     suite = harness.load_suite(args.suite, args.repeat, args.time_limit, args.seeds, _command(args))
     if suite.kind == "cross":
         return _bench_cross(suite, args)
     out = _out_path(args, f"results/{suite.name}.csv")
-    harness.local_portfolios(suite.runs, args.cluster, args.jobs)
+    local_portfolios(suite.runs, args.cluster, args.jobs)  # before prepare may replace the table
     _check_cluster(args)
     prepare(out, args.resume, args.overwrite)
     rows = harness.run_runs(suite.runs, out, jobs=args.jobs, cluster=args.cluster,

@@ -8,8 +8,7 @@ through Spot's DFA for the formula.
 """
 from __future__ import annotations
 
-from collections import OrderedDict
-
+import functools
 import math
 import time
 
@@ -185,8 +184,7 @@ _IMPOSSIBLE: dict = {}
 _FAST: dict = {}
 #: seconds of translation below which a formula's trace check needs no bounded process
 FAST_SECONDS = 0.05
-#: the trace check's automata, by (formula, semantics, options), of the formulas in _FAST
-_AUTOMATA: OrderedDict = OrderedDict()
+#: how many trace-check automata of the formulas in _FAST a process keeps
 AUTOMATA_CACHE_SIZE = 64
 
 
@@ -196,7 +194,7 @@ def clear_caches() -> None:
     _SPOT_VERDICTS.clear()
     _IMPOSSIBLE.clear()
     _FAST.clear()
-    _AUTOMATA.clear()
+    _kept_translation.cache_clear()
 
 
 ALIVE = "__alive"
@@ -306,17 +304,16 @@ def _spot_accepts_timed(text, words, letters, semantics, options=()) -> tuple[li
 def _translation(text, semantics, options, keep: bool = True):
     """Spot's automaton of the formula for the trace check (from_ltlf's alive proposition
     under ltlf), kept per (text, semantics, options) when ``keep``."""
+    return (_kept_translation if keep else _translate_for_check)(text, semantics, tuple(options))
+
+
+def _translate_for_check(text, semantics, options):
     import spot
-    key = (text, semantics, tuple(options))
-    aut = _AUTOMATA.get(key)
-    if aut is None:
-        formula = spot.formula(text)
-        aut = spot.translate(formula if semantics == "stutter" else spot.from_ltlf(formula, ALIVE), *options)
-        if keep:
-            _AUTOMATA[key] = aut
-            while len(_AUTOMATA) > AUTOMATA_CACHE_SIZE:
-                _AUTOMATA.popitem(last=False)
-    return aut
+    formula = spot.formula(text)
+    return spot.translate(formula if semantics == "stutter" else spot.from_ltlf(formula, ALIVE), *options)
+
+
+_kept_translation = functools.lru_cache(maxsize=AUTOMATA_CACHE_SIZE)(_translate_for_check)
 
 
 def _spot_accepts_now(text, words, letters, semantics, options=(), keep: bool = False) -> list[bool]:

@@ -31,7 +31,7 @@ def _fresh_process_caches():
     polish._MODELS.clear()
     polish._POLISHED.clear()
     verify._FAST.clear()
-    verify._AUTOMATA.clear()
+    verify._kept_translation.cache_clear()
     yield
 
 
