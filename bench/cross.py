@@ -29,6 +29,7 @@ from ..formula import atoms, to_text
 from ..solvers import DEFAULT_SOLVER, Status
 from ..inputs import read_text_input
 from ..limits import MAX_SEED
+from . import columns
 from .executor import ctrl_c_flag, executed, progress_bar
 from .runs import Run
 from .table import appender, done_keys, key_rows, prepare, read
@@ -230,9 +231,9 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
                 continue
             del pending[i]
             v = api.agree(done + rows)
-            for r in rows:
-                r.update(formula=formulas[i], agree=v.agree, verdict=v.verdict, problems=v.lines(),
-                         formula_index=i)
+            for j, r in enumerate(rows):
+                rows[j] = r = columns.row({**r, "formula": formulas[i], "agree": v.agree, "verdict": v.verdict,
+                                           "problems": v.lines(), "formula_index": i})
                 if table:
                     table.append(r)
             _tally(state, formulas[i], done + rows, v)

@@ -20,7 +20,8 @@ from .. import solvers
 from ..errors import InfrastructureError, InputError, infrastructural
 from ..scenario import from_dict
 from ..status import Status
-from .runs import Run
+from . import columns
+from .runs import Run, settings_text
 from .table import machine, now
 
 #: the dialect of a suite's ``settings``: SCIP parameter names; they reach every backend that
@@ -53,10 +54,10 @@ def _meta(run: Run, start: str, where: dict, applied: bool | None) -> dict:
     """The columns that say what was run, where (``where``: :func:`machine`) and how."""
     meta = {"suite": run.suite, "case": run.case, "repeat": run.repeat, "instance_digest": run.instance_digest,
             **where}
-    meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=run.jobs, seed=run.seed,
+    meta.update(start_time=start, time_limit=run.time_limit, threads=1, jobs=str(run.jobs), seed=run.seed,
                 solver_seed=run.solver_seed, portfolio=run.portfolio, clock=run.clock,
                 solver_defaults=run.solver_defaults,
-                solver_name=run.solver, settings=str(run.settings or {}), settings_applied=applied,
+                solver_name=run.solver, settings=settings_text(run.settings), settings_applied=applied,
                 scenario_data=run.scenario_data, command=run.command)
     return meta
 
@@ -82,7 +83,7 @@ def execute(run: Run) -> dict:
             row = api.solve(sc, seed=run.solver_seed, **kwargs)
     except Exception as exc:  # noqa: BLE001 - one run's failure must not end a sweep
         row = _crashed(sc, run, exc)
-    return {**_meta(run, start, machine(), applied), **row}
+    return columns.row({**_meta(run, start, machine(), applied), **row})
 
 
 def infra_row(run: Run, exc: BaseException) -> dict:
@@ -90,8 +91,8 @@ def infra_row(run: Run, exc: BaseException) -> dict:
     made where the table is written: the machine it ran on is unknown."""
     sc = from_dict(run.scenario_data, run.case)
     where = dict.fromkeys(machine())
-    return {**_meta(run, now(), where, None), **_failed(sc, run, Status.INFRA_ERROR),
-            "message": f"infrastructure error: {type(exc).__name__}: {exc}"[:500]}
+    return columns.row({**_meta(run, now(), where, None), **_failed(sc, run, Status.INFRA_ERROR),
+                        "message": f"infrastructure error: {type(exc).__name__}: {exc}"[:500]})
 
 
 class RemoteInfrastructureError(InfrastructureError):

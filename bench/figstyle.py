@@ -42,10 +42,6 @@ def save_figure(fig, out: Path, name: str, layout: bool = True) -> list[Path]:
 
 def clock_label(df) -> str:
     """How the table's times count, for the axes: "CPU", "wall" or "CPU or wall" (its rows'
-    ``clock``; a table written before the column existed was on SCIP's CPU clock)."""
-    if "clock" in df.columns and not df["clock"].isna().any():  # with_configs read them already
-        clocks = set(df["clock"]) or {"cpu"}
-    else:
-        from .table import row_clock
-        clocks = {row_clock(r) for r in df.to_dict("records")} or {"cpu"}
+    ``clock``, which :func:`table.read` gives every row of an older table too)."""
+    clocks = set(df["clock"]) or {"cpu"}
     return {"cpu": "CPU", "wall": "wall"}[clocks.pop()] if len(clocks) == 1 else "CPU or wall"

@@ -120,7 +120,7 @@ def run_mutant(name: str, suite: str, formulas: int, time_limit: float | None = 
 def _check(suite: str, formulas: int, time_limit) -> dict:
     """In the mutant's process: the suite's formulas in order until the first disagreement."""
     import time
-    from .harness import load_suite
+    from .suites import load_suite
     from .cross import cross, entry_formulas
     t0 = time.perf_counter()
     s = load_suite(suite)

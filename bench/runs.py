@@ -86,7 +86,7 @@ class Run:
 
     def key(self) -> tuple[str, ...]:
         values = {k: getattr(self, k) for k in self.KEY}
-        values["settings"] = str(self.settings or {})
+        values["settings"] = settings_text(self.settings)
         return Run.key_of(values)
 
     @staticmethod
@@ -107,6 +107,12 @@ def instance_digest(scenario_data: dict, semantics: str) -> str:
     content = {k: v for k, v in scenario_data.items() if k not in NAME_KEYS}
     text = json.dumps([content, semantics], sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def settings_text(settings: dict | None) -> str:
+    """The settings as a table writes them (since table version 2): JSON with sorted keys
+    ("{}" for none), so that one set of settings is one text in every row and key."""
+    return json.dumps(dict(settings or {}), sort_keys=True)
 
 
 def key_cell(v) -> str:

@@ -30,7 +30,7 @@
 """
 from __future__ import annotations
 
-import ast
+import json
 import itertools
 import math
 
@@ -74,10 +74,9 @@ def with_configs(df: pd.DataFrame) -> pd.DataFrame:
     """Rows that carry an answer, each labelled by its configuration: the encoding, plus the
     formulation, the warm start, the solver, the clock, the backend's defaults and the portfolio where the table has
     several of them."""
+    from .columns import current
+    df = current(df)
     df = df[df["status"].map(lambda s: Status(s).answered)].copy()
-    if len(df):
-        from .table import row_clock
-        df["clock"] = [row_clock(r) for r in df.to_dict("records")]
     parts = [df["encoding"].astype(str)]
     for col in ("formulation", "warm_start", "solver", "clock"):
         if col in df.columns and df[col].nunique() > 1:
@@ -113,12 +112,12 @@ def setting_labels(settings: pd.Series) -> pd.Series:
     """Per row, the solver settings that differ between the rows, as ``name=value`` (the last
     two parts of the parameter's name; "default" where a row leaves one unset); "" where none
     differ."""
-    def parsed(s):
+    def parsed(s):  # JSON (a table read by table.read is of the current version)
         if isinstance(s, dict):
             return s
         try:
-            d = ast.literal_eval(s) if isinstance(s, str) and s else {}
-        except (ValueError, SyntaxError):
+            d = json.loads(s) if isinstance(s, str) and s else {}
+        except ValueError:
             d = {}
         return d if isinstance(d, dict) else {}
     ds = [parsed(s) for s in settings]
@@ -139,12 +138,11 @@ def runs(df: pd.DataFrame) -> pd.DataFrame:
     """One row per (configuration, instance, seed): PAR1 time, nodes, solved, the first-plan
     time and the recomputed primal integral (censored where the run found no plan, ``no_plan``)
     and the anytime times; medians over clock repeats."""
-    from .table import row_digest
     df = with_configs(df)
     if "solver_seed" not in df.columns:
         df["solver_seed"] = 0
     df["solver_seed"] = df["solver_seed"].fillna(0).astype(int)
-    df = _instances_named(df, [row_digest(r) for r in df.to_dict("records")])
+    df = _instances_named(df, list(df["instance_digest"]))
     df["time"] = [par_time(r) for r in df.to_dict("records")]
     df["solved"] = df["status"].map(lambda s: Status(s).proven)
     best = _best_known(df)

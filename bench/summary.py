@@ -20,12 +20,11 @@ def cell_text(v, spec=".2f"):
 def configurations(df: pd.DataFrame) -> pd.DataFrame:
     """One row per (case, encoding, formulation, warm start, solver settings, solver): medians
     over repeats."""
-    df = df.copy()
+    from .columns import current
+    df = current(df).copy()
     for col in ("floor_seconds", "relaxation_gap", "root_gap", "translate_seconds"):
-        if col not in df.columns:
+        if col not in df.columns:  # parts a run may leave out
             df[col] = float("nan")
-    if "warm_start" not in df.columns:
-        df["warm_start"] = "off"  # tables from before the warm start
     df["warm_start"] = df["warm_start"].fillna("off").astype(str)
     df["settings_label"] = stats.settings_label(df)  # rows that differ only in solver settings are two
     keys = ["case", "encoding", "formulation", "warm_start", "settings_label", "solver"]

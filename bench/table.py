@@ -2,7 +2,6 @@
 lost on interruption), read back with pandas; Parquet beside the CSV when pyarrow is there."""
 from __future__ import annotations
 
-import ast
 from datetime import datetime, timezone
 import csv
 import io
@@ -15,10 +14,8 @@ from functools import lru_cache
 
 import pandas as pd
 
-from .runs import Run, canonical_name, instance_digest
-
-#: columns stored as JSON text in CSV
-JSON_COLUMNS = ("trace", "feet", "footsteps", "scenario_data", "problems", "incumbent_trace", "dual_trace")
+from .columns import JSON_COLUMNS, NUMERIC_COLUMNS, missing_keys, upgrade
+from .runs import Run
 
 #: identity of a run, for --resume
 KEY_COLUMNS = Run.KEY
@@ -108,27 +105,14 @@ class CsvAppender:
 #: the largest results table read (bytes, uncompressed): the grid campaign's 10,000 rows are 26 MB
 MAX_TABLE_BYTES = 1024 ** 3
 
-#: SCIP reports an unbounded dual bound as +-1e20 (its infinity); tables written before that
-#: was mapped to "none" may hold it, and a gap computed from it
-INFINITE_BOUND = 1e19
-BOUND_GAPS = {"root_bound": "root_gap", "relaxation_bound": "relaxation_gap", "dual_bound": None}
-
-
 def read(path: str | Path) -> pd.DataFrame:
-    """Read a results table (a path: plain or gzip-compressed CSV; or an open text buffer);
-    JSON columns are parsed back into lists/dicts."""
+    """Read a results table (a path: plain or gzip-compressed CSV; or an open text buffer),
+    its rows of older table versions upgraded (:func:`columns.upgrade`); JSON columns are
+    parsed back into lists/dicts."""
     if isinstance(path, (str, Path)):
         from ..inputs import read_text_input
         path = io.StringIO(read_text_input(path, "results table", MAX_TABLE_BYTES))
-    df = pd.read_csv(path, keep_default_na=True)
-    if "formulation" in df.columns:  # one name per model, whatever order an older table wrote
-        df["formulation"] = df["formulation"].map(canonical_name)
-    for bound, gap in BOUND_GAPS.items():
-        if bound in df.columns:
-            inf = pd.to_numeric(df[bound], errors="coerce").abs() >= INFINITE_BOUND
-            df.loc[inf, bound] = float("nan")
-            if gap and gap in df.columns:
-                df.loc[inf, gap] = float("nan")
+    df = upgrade(pd.read_csv(path, keep_default_na=True))  # an older table's rows as this version's
     for col in JSON_COLUMNS:
         if col in df.columns:
             df[col] = df[col].map(lambda s: json.loads(s) if isinstance(s, str) and s else None)
@@ -139,50 +123,6 @@ def done_keys(path: str | Path) -> set[tuple]:
     """Keys of the rows already in a table (for --resume); a table without the key columns
     (written before they were all recorded) has none."""
     return set(key_rows(path))
-
-
-#: the key column a table written before it existed can derive from its rows, and from what
-DERIVED_KEY = {"instance_digest": ("scenario_data", "semantics"), "clock": ("settings",)}
-#: the key columns a table written before they existed lacks with their value then: every
-#: run of such a table was one solver seed alone (no portfolio), under the first revision of
-#: the backends' own defaults
-DEFAULTED_KEY = {"portfolio": "", "solver_defaults": ""}
-
-
-def row_clock(row: dict) -> str:
-    """A row's clock: its own column, else that of a row written before the column existed:
-    SCIP's CPU clock (the setting of those versions) unless its settings name
-    ``timing/clocktype`` 2."""
-    c = row.get("clock")
-    if isinstance(c, str) and c:
-        return c
-    settings = row.get("settings")
-    if isinstance(settings, str) and settings:
-        try:
-            settings = json.loads(settings)
-        except ValueError:
-            try:
-                settings = ast.literal_eval(settings)
-            except (ValueError, SyntaxError):
-                settings = {}
-    ct = settings.get("timing/clocktype", 1) if isinstance(settings, dict) else 1
-    return "wall" if str(ct) == "2" else "cpu"
-
-
-def row_digest(row: dict) -> str:
-    """A row's instance digest: its own column, else computed from its saved scenario (the
-    same content gives the same digest, so runs of older tables are recognised, and runs of
-    a changed instance are not); empty when the row has neither."""
-    d = row.get("instance_digest")
-    if isinstance(d, str) and d:
-        return d
-    data = row.get("scenario_data")
-    if isinstance(data, str) and data:
-        data = json.loads(data)
-    if not isinstance(data, dict):
-        return ""
-    sem = row.get("semantics")
-    return instance_digest(data, sem if isinstance(sem, str) and sem else "ltlf")
 
 
 #: what identifies one translation across a table's rows: the formula, its semantics and the
@@ -206,29 +146,16 @@ def translation_charge(d: pd.DataFrame) -> pd.Series:
     return t.where(~cached, key.map(computed)).fillna(t)
 
 
-def with_digests(df: pd.DataFrame) -> pd.DataFrame:
-    """The table with every row's ``instance_digest`` (computed where the table lacks it)."""
-    df = df.copy()
-    df["instance_digest"] = [row_digest(r) for r in df.to_dict("records")]
-    return df
-
-
 def key_rows(path: str | Path) -> dict[tuple, int]:
     """{run key: row number} of a table's rows, read as text."""
     p = Path(path)
     if not p.exists() or p.stat().st_size == 0:
         return {}
     df = pd.read_csv(p, dtype=str, keep_default_na=False)
-    if _missing_keys(df.columns):
+    if missing_keys(df.columns, KEY_COLUMNS):
         return {}
-    out = {}
-    for i, rec in enumerate(df.to_dict("records")):
-        for c, v in DEFAULTED_KEY.items():
-            rec.setdefault(c, v)
-        rec["instance_digest"] = row_digest(rec)
-        rec["clock"] = row_clock(rec)
-        out[Run.key_of(rec)] = i
-    return out
+    df = upgrade(df, text=True)
+    return {Run.key_of(rec): i for i, rec in enumerate(df[list(KEY_COLUMNS)].to_dict("records"))}
 
 
 def drop_status(path: str | Path, status: str) -> int:
@@ -255,11 +182,6 @@ def drop_status(path: str | Path, status: str) -> int:
     return dropped
 
 
-def _missing_keys(header) -> list[str]:
-    return [c for c in KEY_COLUMNS if c not in header and c not in DEFAULTED_KEY
-            and not all(d in header for d in DERIVED_KEY.get(c, ("-",)))]
-
-
 def check_appendable(path: str | Path) -> None:
     """An existing table that rows may be appended to: a CSV whose header has every key
     column (the instance digest may be derived from the saved scenarios). Refuses anything
@@ -271,7 +193,7 @@ def check_appendable(path: str | Path) -> None:
         return
     text = read_text_input(p, "results table")
     header = next(csv.reader(io.StringIO(text.split("\n", 1)[0])), [])
-    missing = _missing_keys(header)
+    missing = missing_keys(header, KEY_COLUMNS)
     if missing:
         raise TableRefused(path, missing)
 
@@ -314,10 +236,9 @@ def repair(path: str | Path) -> int:
     return len(data) - len(keep)
 
 
-#: the columns a table needs for the figures and summaries, and those of them that are numbers
+#: the columns a table needs for the figures and summaries (those declared numbers are checked
+#: to hold numbers: :data:`columns.NUMERIC_COLUMNS`)
 NEEDED_COLUMNS = ("case", "encoding", "status", "solve_seconds")
-NUMERIC_COLUMNS = ("solve_seconds", "build_seconds", "translate_seconds", "horizon", "binaries",
-                   "relaxation_gap", "root_gap", "objective", "gap", "floor_seconds", "repeat")
 
 
 def read_checked(path: str | Path) -> pd.DataFrame:

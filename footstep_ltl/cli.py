@@ -488,10 +488,11 @@ def _bench_cross(suite, args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import harness
+    from .bench import harness, verdicts as vd
     from .bench.executor import local_portfolios
+    from .bench.suites import load_suite
     from .bench.table import prepare, read, write_parquet
-    suite = harness.load_suite(args.suite, args.repeat, args.time_limit, args.seeds, _command(args))
+    suite = load_suite(args.suite, args.repeat, args.time_limit, args.seeds, _command(args))
     if suite.kind == "cross":
         return _bench_cross(suite, args)
     out = _out_path(args, f"results/{suite.name}.csv")
@@ -509,7 +510,7 @@ def cmd_bench(args) -> int:
     if pq:
         print(f"also {pq}")
     records = df.to_dict("records")
-    verdicts = harness.group_verdicts(records)
+    verdicts = vd.group_verdicts(records)
     counts = {"agree": 0, "disagree": 0, "cannot judge": 0}
     for key, v in verdicts:
         counts[v.verdict] += 1
@@ -519,7 +520,7 @@ def cmd_bench(args) -> int:
             print(f"CANNOT JUDGE {key}: " + "; ".join(v.reasons))
     print(f"verdicts over the table's cases: {counts['agree']} agree, {counts['disagree']} disagree, "
           f"{counts['cannot judge']} cannot be judged")
-    infra = harness.infra_failures(records)
+    infra = vd.infra_failures(records)
     for r in infra:
         print(f"INFRASTRUCTURE ERROR in {(r['suite'], r['case'])} {r['encoding']}: {r['message']}")
     if infra:
@@ -797,7 +798,7 @@ def cmd_mutants(args) -> int:
     when a bug is missed, 4 when the control (no bug) disagrees."""
     from concurrent.futures import ThreadPoolExecutor
     from .bench import mutants as mt
-    from .bench.harness import load_suite
+    from .bench.suites import load_suite
     names = mt.check_mutants(["none"] + [m for m in (args.mutants.split(",") if args.mutants else mt.MUTANTS)
                                          if m and m != "none"])
     if load_suite(args.suite).kind != "cross":

@@ -11,6 +11,7 @@ import pandas as pd
 
 from . import api
 from .bench import harness
+from .bench.suites import load_suite
 from .bench.cross import cross as _cross
 from .bench.table import read
 from .scenario import Scenario, load
@@ -53,7 +54,7 @@ def run_suite(suite: str, out: str, repeat: int | None = None, time_limit: float
     ``seeds`` runs each configuration with solver seeds 0..seeds-1. An existing ``out`` is
     continued with ``resume``, replaced with ``overwrite``, and refused otherwise."""
     from .bench.table import prepare
-    s = harness.load_suite(suite, repeat, time_limit, seeds,
+    s = load_suite(suite, repeat, time_limit, seeds,
                            command=f"footstep_ltl.run_suite({suite!r}, out={str(out)!r}, seeds={seeds!r})")
     prepare(out, resume, overwrite)
     harness.run_runs(s.runs, out, jobs=jobs, cluster=cluster, resume=resume, quiet=True)

@@ -94,7 +94,7 @@ def test_a_table_written_before_the_digest_column_resumes_by_its_saved_scenarios
     out = tmp_path / "t.csv"
     assert main(["bench", str(suite), "--out", str(out), "--quiet"]) == 0
     raw = pd.read_csv(out, dtype=str, keep_default_na=False)
-    raw.drop(columns="instance_digest").to_csv(out, index=False)
+    raw.drop(columns=["instance_digest", "table_version"]).to_csv(out, index=False)  # as version 1 wrote
     assert main(["bench", str(suite), "--out", str(out), "--resume", "--quiet"]) == 0
     assert len(read(out)) == 2
     capsys.readouterr()
@@ -181,7 +181,7 @@ def test_the_clock_is_part_of_a_run_and_of_its_key():
     existed is read as SCIP's CPU clock, the setting of those versions."""
     from footstep_ltl.bench.runs import Run
     from footstep_ltl.bench.stats import with_configs
-    from footstep_ltl.bench.table import row_clock
+    from footstep_ltl.bench.columns import upgrade
     from footstep_ltl.solvers import clock_of
     from footstep_ltl.timelimit import Budget
     import time
@@ -190,8 +190,9 @@ def test_the_clock_is_part_of_a_run_and_of_its_key():
                   scenario_data={"horizon": 5})
     a, b = Run(**common, settings={"timing/clocktype": 1}), Run(**common)
     assert (a.clock, b.clock) == ("cpu", "wall") and a.key()[-1] == "cpu" and a.key() != b.key()
-    assert row_clock({"settings": "{}"}) == "cpu" and row_clock({"settings": "{'timing/clocktype': 2}"}) == "wall"
-    assert row_clock({"clock": "wall", "settings": "{}"}) == "wall"
+    v1 = pd.DataFrame({"settings": ["{}", "{'timing/clocktype': 2}", "{}"], "clock": ["", "", "wall"]})
+    assert list(upgrade(v1, text=True)["clock"]) == ["cpu", "wall", "wall"]
+    assert list(upgrade(v1.drop(columns="clock"), text=True)["clock"]) == ["cpu", "wall", "cpu"]
     wall, cpu = Budget(1.0, "wall"), Budget(1.0, "cpu")
     time.sleep(0.3)  # sleeping spends wall time, not CPU time
     assert wall.spent() >= 0.29 and cpu.spent() < 0.1 and wall.left() < 0.72

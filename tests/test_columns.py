@@ -1,0 +1,94 @@
+"""The results table's columns are declared once (bench/columns.py): rows are built from the
+declaration, the column reference is written from it, and older tables are upgraded by one
+step in the reader."""
+import csv
+import gzip
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from footstep_ltl.bench import columns, harness
+from footstep_ltl.bench.table import key_rows, read
+
+ROOT = Path(__file__).resolve().parents[1]
+QUAD = str(ROOT / "tests" / "data" / "quad-fixed.toml")
+
+
+def _header(p: Path) -> list[str]:
+    op = gzip.open if p.name.endswith(".gz") else open
+    with op(p, "rt", newline="") as fh:
+        return next(csv.reader(fh), [])
+
+
+@pytest.mark.fast
+def test_every_column_of_every_saved_table_is_declared():
+    """Each run table in results/ (46 of them, written by every version so far) names only
+    declared columns, current or retired: the declaration is the whole schema."""
+    tables = [p for p in sorted(ROOT.glob("results/**/*.csv*")) if {"case", "status"} <= set(_header(p))]
+    assert len(tables) >= 40
+    undeclared = {(p.name, c) for p in tables for c in _header(p) if c not in columns.BY_NAME}
+    assert not undeclared
+
+
+@pytest.mark.fast
+def test_a_row_is_built_from_the_declaration():
+    """Declared order, table_version added; an undeclared column or a mistyped value raises,
+    naming it (a planted new column fails here, not in a reader months later)."""
+    r = columns.row({"status": "optimal", "case": "c", "objective": 1, "trace": ["R1"], "plan_ok": True})
+    assert list(r) == ["case", "status", "objective", "trace", "plan_ok", "table_version"]
+    assert r["table_version"] == columns.TABLE_VERSION
+    with pytest.raises(ValueError, match="undeclared result column.*new_thing"):
+        columns.row({"case": "c", "new_thing": 1})
+    with pytest.raises(ValueError, match="undeclared.*polish_cached"):  # retired: no longer written
+        columns.row({"polish_cached": True})
+    for name, bad in (("objective", "1.0"), ("nodes", 2.5), ("plan_ok", "True"), ("trace", "R1"), ("case", 3),
+                      ("nodes", True)):
+        with pytest.raises(ValueError, match=f"result column {name} is"):
+            columns.row({name: bad})
+    assert set(columns.JSON_COLUMNS) >= {"trace", "footsteps", "scenario_data", "incumbent_trace"}
+    assert "settings" not in columns.JSON_COLUMNS  # kept as its JSON text: a key column
+
+
+@pytest.mark.fast
+def test_the_column_reference_is_the_declaration():
+    page = (ROOT / "docs" / "reference" / "columns.md").read_text()
+    assert page == columns.reference(), "run: python -m footstep_ltl.bench.columns > docs/reference/columns.md"
+
+
+def _suite(tmp_path):
+    p = tmp_path / "tiny.toml"
+    p.write_text('name = "tiny"\nencodings = ["direct", "direct-tight"]\ntime_limit = 30.0\n'
+                 'settings = {"timing/clocktype" = 1, "branching/relpscost/initcand" = 10}\n'
+                 f'[[cases]]\nscenario = "{QUAD}"\nhorizons = [5]\n')
+    return str(p)
+
+
+def test_a_version_1_table_is_upgraded_on_reading_and_resumes_without_running_again(tmp_path):
+    """Rows of this version carry table_version 2 and JSON settings. The same table rewritten
+    as version 1 wrote it (settings as a Python repr in the suite's order, no table_version,
+    clock or instance_digest, another lever order, SCIP's infinite root bound) reads as the
+    rows of today and resumes with no run; without the upgrade the settings' text would not
+    match a run's key and every run would run again."""
+    out = tmp_path / "t.csv"
+    rows = harness.run_runs(harness.load_suite(_suite(tmp_path)).runs, out, quiet=True)
+    assert len(rows) == 2 and all(r["table_version"] == 2 for r in rows)
+    raw = pd.read_csv(out, dtype=str, keep_default_na=False)
+    assert set(raw["table_version"]) == {"2"}
+    assert json.loads(raw["settings"][0]) == {"branching/relpscost/initcand": 10, "timing/clocktype": 1}
+    new = read(out)
+    keys = key_rows(out)
+    v1 = raw.drop(columns=["table_version", "clock", "instance_digest"])
+    v1["settings"] = "{'timing/clocktype': 1, 'branching/relpscost/initcand': 10}"
+    v1["root_bound"] = "-1e+20"
+    v1.to_csv(out, index=False)
+    assert key_rows(out) == keys
+    old = read(out)
+    for col in ("settings", "clock", "instance_digest", "formulation", "objective", "table_version"):
+        assert list(old[col]) == list(new[col]), col
+    assert old["root_bound"].isna().all()
+    assert harness.run_runs(harness.load_suite(_suite(tmp_path)).runs, out, resume=True, quiet=True) == []
+    # a version-2 row's settings are not read as a repr: the key is the text as written
+    raw.assign(settings="{'timing/clocktype': 1}").to_csv(out, index=False)
+    assert len(harness.run_runs(harness.load_suite(_suite(tmp_path)).runs, out, resume=True, quiet=True)) == 2
