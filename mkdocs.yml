@@ -43,7 +43,9 @@ nav:
   - Model, formulations, encodings: model.md
   - Verification and agreement: verification.md
   - Cross-checks: cross-checks.md
-  - Benchmarks: benchmarks.md
+  - Benchmarks:
+      - benchmarks.md
+      - reference/columns.md
   - The encoding study: encoding-study.md
   - Performance: performance.md
   - Extensions: extensions.md

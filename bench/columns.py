@@ -304,10 +304,22 @@ def _digest_of(data, semantics) -> str:
 
 
 def version_of(df: pd.DataFrame) -> pd.Series:
-    """Each row's table version (1 where the column is missing or empty)."""
+    """Each row's table version (1 where the column is missing or empty). A version that is
+    not one, or one newer than this code's, is an InputError: a newer table is read by a
+    newer footstep-ltl, not guessed at."""
+    from ..errors import InputError
     if "table_version" not in df.columns:
         return pd.Series(1, index=df.index)
-    return pd.to_numeric(df["table_version"], errors="coerce").fillna(1).astype(int)
+    given = df["table_version"].map(lambda v: not _empty(v))
+    v = pd.to_numeric(df["table_version"], errors="coerce")
+    bad = given & (v.isna() | (v != v.round()) | (v < 1))
+    if bad.any():
+        raise InputError(f"table_version {str(df['table_version'][bad].iloc[0])!r} is not a table version")
+    v = v.fillna(1).astype(int)
+    if len(v) and v.max() > TABLE_VERSION:
+        raise InputError(f"table version {v.max()} is newer than this footstep-ltl's ({TABLE_VERSION}): "
+                         "read it with a newer footstep-ltl")
+    return v
 
 
 def upgrade(df: pd.DataFrame, text: bool = False) -> pd.DataFrame:

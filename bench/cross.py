@@ -16,6 +16,8 @@ decides whether they agree.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+from dataclasses import dataclass
 import io
 import re
 import sys
@@ -153,32 +155,90 @@ def entry_formulas(entry: dict) -> list[str]:
     return random_formulas(props, entry["random"], entry["seed"], tuple(entry["size"]))
 
 
-def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15), encodings=None,
-          formulation=DEFAULT_FORMULATION, solver=DEFAULT_SOLVER, time_limit=None, out=None,
-          quiet=False, formulas=None, semantics="ltlf", jobs: int = 1, resume: bool = False,
-          name: str | None = None, suite: str = "cross", settings: dict | None = None,
-          fresh: bool = True, part: tuple[int, int] | None = None, overwrite: bool = False,
-          warm_start: str = "auto", solver_seed: int | None = None,
-          reference: str | None = api.REFERENCE_FORMULATION, goal_seed: int | None = None,
-          configurations=None, cluster: str | None = None) -> dict:
-    """Run the cross-check with ``encodings`` (default: every registered one) on ``formulas``
-    (default: ``k`` random ones from ``seed``; with ``part`` = (first, end), only those of
-    index first <= i < end, named by their index in the whole list); returns {'rows', 'disagreements', 'counts',
-    'formulas'}; each formula's rows are appended to ``out`` as it finishes. With ``resume``
-    the runs already in ``out`` are skipped (their rows count in the totals): a run is one
-    instance (the scenario's content, :attr:`Run.instance_digest`) and configuration. With
-    ``fresh`` an existing table is refused unless ``resume`` or ``overwrite`` (which replaces
-    it, once every input has been checked); without, the caller has decided. With
-    ``reference`` (a formulation other than ``formulation``) every formula is solved once more
-    by api.REFERENCE_ENCODING in that formulation, so that a fault of the shared footstep
-    model shows as a disagreement. With ``goal_seed`` every formula gets its own goal
-    (:func:`random_goal`). With ``configurations`` (a list of "ENCODING" or
-    "ENCODING/FORMULATION", as compare names its rows) those are run in place of
-    ``encodings`` in ``formulation``: so levers can be cross-checked beside encodings. The
+@dataclass
+class CrossCheck:
+    """What a cross-check compares. The formulas: ``formulas`` (with ``part`` = (first, end),
+    only those of index first <= i < end, named by their index in the whole list), else ``k``
+    random ones from ``seed`` of tree sizes ``size``. The configurations: ``encodings``
+    (default: every registered one) in ``formulation``, or ``configurations`` ("ENCODING" or
+    "ENCODING/FORMULATION", as compare names its rows: so levers can be cross-checked beside
+    encodings), and with ``reference`` (a formulation other than ``formulation``) every
+    formula once more by api.REFERENCE_ENCODING in it, so that a fault of the shared footstep
+    model shows as a disagreement. How each run solves: ``solver``, ``settings``,
+    ``solver_seed``, ``time_limit``, ``semantics``, ``warm_start``; with ``goal_seed`` every
+    formula gets its own goal (:func:`random_goal`). The rows are named ``suite`` and
+    ``NAME#i`` (``name``: the scenario's by default)."""
+
+    k: int | None = None
+    seed: int | None = None
+    size: tuple[int, int] = (5, 15)
+    formulas: list[str] | None = None
+    part: tuple[int, int] | None = None
+    encodings: list[str] | None = None
+    configurations: list[str] | None = None
+    formulation: str = DEFAULT_FORMULATION
+    reference: str | None = api.REFERENCE_FORMULATION
+    solver: str = DEFAULT_SOLVER
+    settings: dict | None = None
+    solver_seed: int | None = None
+    time_limit: float | None = None
+    semantics: str = "ltlf"
+    warm_start: str = "auto"
+    goal_seed: int | None = None
+    name: str | None = None
+    suite: str = "cross"
+
+    @classmethod
+    def of_entry(cls, entry: dict, formulas: list[str], suite: str, time_limit: float | None = None,
+                 part: tuple[int, int] | None = None) -> "CrossCheck":
+        """A cross-check suite's ``[[cross]]`` entry (as :func:`suites.load_suite` checked it) on
+        its ``formulas``; ``time_limit`` (the command line's) over the entry's own; ``part``
+        over the entry's."""
+        if part is None and "part" in entry:
+            part = tuple(entry["part"])
+        return cls(formulas=formulas, seed=None if ("patterns" in entry or "formulas" in entry) else entry["seed"],
+                   encodings=entry["encodings"], formulation=entry["formulation"], solver=entry["solver"],
+                   time_limit=time_limit or entry["time_limit"], semantics=entry["semantics"],
+                   settings=entry["settings"], part=part, reference=entry.get("reference"),
+                   name=entry["name"], suite=suite, goal_seed=entry.get("goal_seed"),
+                   configurations=entry.get("configurations"))
+
+
+@dataclass
+class Execution:
+    """Where a cross-check's rows go and how its runs run: appended to ``out`` (none: kept in
+    memory) as each formula finishes; with ``resume`` the runs already there are skipped
+    (their rows count in the totals); with ``fresh`` an existing table is refused unless
+    ``resume`` or ``overwrite`` (which replaces it, once every input has been checked),
+    without it the caller has decided; in this process, on ``jobs`` local processes, or on
+    the Dask scheduler at ``cluster`` (:func:`executor.executed`)."""
+
+    out: str | None = None
+    resume: bool = False
+    overwrite: bool = False
+    fresh: bool = True
+    jobs: int = 1
+    cluster: str | None = None
+    quiet: bool = False
+
+
+def cross(scenario, k: int | None = None, seed: int | None = None, check: CrossCheck | None = None,
+          execution: Execution | None = None, **fields) -> dict:
+    """Run the cross-check ``check`` on ``scenario`` as ``execution`` says (each defaulted, and
+    any of their fields given by name: ``cross(sc, 20, seed=1, encodings=[...], out=...)``);
+    returns {'rows', 'disagreements', 'counts', 'formulas', 'diversity'}. A run is one
+    instance (the scenario's content, :attr:`Run.instance_digest`) and configuration. The
     result's 'diversity' counts the distinct optimal traces and discrete plans the check
-    compared. The runs go through the executor bench uses (:func:`executor.executed`): in
-    this process, on ``jobs`` local processes, or on the Dask scheduler at ``cluster``; a
-    formula's rows are judged and written once all its runs are back."""
+    compared. A formula's rows are judged and written once all its runs are back."""
+    check, execution = _parameters(check, execution, k, seed, fields)
+    k, seed, size, formulas, part = check.k, check.seed, check.size, check.formulas, check.part
+    encodings, configurations, formulation, reference = (check.encodings, check.configurations,
+                                                         check.formulation, check.reference)
+    solver, settings, solver_seed, time_limit = check.solver, check.settings, check.solver_seed, check.time_limit
+    semantics, warm_start, goal_seed, name, suite = (check.semantics, check.warm_start, check.goal_seed,
+                                                     check.name, check.suite)
+    out, resume, overwrite, fresh = execution.out, execution.resume, execution.overwrite, execution.fresh
+    jobs, cluster, quiet = execution.jobs, execution.cluster, execution.quiet
     encodings = api.default_encodings() if encodings is None else list(encodings)
     for e in encodings:
         api.check_encoding(e)
@@ -240,6 +300,23 @@ def cross(scenario, k: int | None = None, seed: int | None = None, size=(5, 15),
             bar.set_description_str(f"formula {i + 1}: {formulas[i][:40]}")
             bar.update(1)
     return {**state, "formulas": [formulas[i] for i in index], "diversity": diversity(state["rows"])}
+
+
+def _parameters(check, execution, k, seed, fields) -> tuple[CrossCheck, Execution]:
+    """The cross-check's and execution's parameters, with the fields given by name put in."""
+    check, execution = check or CrossCheck(), execution or Execution()
+    mine = {f.name for f in dataclasses.fields(CrossCheck)}
+    theirs = {f.name for f in dataclasses.fields(Execution)}
+    unknown = sorted(set(fields) - mine - theirs)
+    if unknown:
+        raise TypeError(f"cross() got unexpected parameters: {', '.join(unknown)}")
+    if k is not None:
+        fields["k"] = k
+    if seed is not None:
+        fields["seed"] = seed
+    check = dataclasses.replace(check, **{n: v for n, v in fields.items() if n in mine})
+    execution = dataclasses.replace(execution, **{n: v for n, v in fields.items() if n in theirs})
+    return check, execution
 
 
 def _old_rows(out) -> dict:

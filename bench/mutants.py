@@ -121,7 +121,7 @@ def _check(suite: str, formulas: int, time_limit) -> dict:
     """In the mutant's process: the suite's formulas in order until the first disagreement."""
     import time
     from .suites import load_suite
-    from .cross import cross, entry_formulas
+    from .cross import CrossCheck, cross, entry_formulas
     t0 = time.perf_counter()
     s = load_suite(suite)
     if s.kind != "cross":
@@ -135,11 +135,8 @@ def _check(suite: str, formulas: int, time_limit) -> dict:
         for i in range(lo, min(hi, len(fs))):
             if run >= formulas:
                 break
-            res = cross(sc, formulas=fs, encodings=c["encodings"], formulation=c["formulation"],
-                        solver=c["solver"], time_limit=time_limit or c["time_limit"], quiet=True,
-                        semantics=c["semantics"], settings=c["settings"], part=(i, i + 1),
-                        reference=c.get("reference"), name=c["name"], goal_seed=c.get("goal_seed"),
-                        configurations=c.get("configurations"))
+            res = cross(sc, check=CrossCheck.of_entry(c, fs, "cross", time_limit, part=(i, i + 1)),
+                        quiet=True)
             run += 1
             cnt = res["counts"]
             key = "disagree" if cnt["disagree"] else ("cannot_judge" if cnt["cannot_judge"] else "agree")

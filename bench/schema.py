@@ -7,7 +7,7 @@ import math
 from ..errors import InputError
 from ..scenario import MAX_HORIZON
 
-from ..limits import MAX_TIME_LIMIT
+from ..limits import MAX_SEED, MAX_TIME_LIMIT
 MAX_REPEAT = 1000
 
 
@@ -80,12 +80,12 @@ CASE = {"name": string, "scenario": string, "formula": string, "horizon": int_in
         "mission": tables, "warm_starts": strings, "seeds": int_in(1, MAX_REPEAT),
         "portfolio": int_in(1, 64)}
 CROSS = {"name": string, "scenario": string, "horizon": int_in(3, MAX_HORIZON),
-         "random": int_in(1, 100_000), "seed": int_in(0, 2 ** 31 - 1), "size": size_range,
+         "random": int_in(1, 100_000), "seed": int_in(0, MAX_SEED), "size": size_range,
          "patterns": string, "formulas": string, "semantics": string, "encodings": strings,
          "part": lambda v: None if (isinstance(v, list) and len(v) == 2 and all(_is_int(x) for x in v)
                                     and 0 <= v[0] < v[1]) else "a list [first, end] of formula indices",
          "time_limit": time_limit, "formulation": string, "solver": string, "settings": table,
-         "reference": string, "goal_seed": int_in(0, 2 ** 31 - 1), "configurations": strings}
+         "reference": string, "goal_seed": int_in(0, MAX_SEED), "configurations": strings}
 
 
 def check(data: dict, schema: dict, where: str, extra: set[str] = frozenset()) -> None:

@@ -109,14 +109,24 @@ def read(path: str | Path) -> pd.DataFrame:
     """Read a results table (a path: plain or gzip-compressed CSV; or an open text buffer),
     its rows of older table versions upgraded (:func:`columns.upgrade`); JSON columns are
     parsed back into lists/dicts."""
+    where = str(path) if isinstance(path, (str, Path)) else "results table"
     if isinstance(path, (str, Path)):
         from ..inputs import read_text_input
         path = io.StringIO(read_text_input(path, "results table", MAX_TABLE_BYTES))
-    df = upgrade(pd.read_csv(path, keep_default_na=True))  # an older table's rows as this version's
+    df = _upgraded(pd.read_csv(path, keep_default_na=True), where)  # an older table's rows as this version's
     for col in JSON_COLUMNS:
         if col in df.columns:
             df[col] = df[col].map(lambda s: json.loads(s) if isinstance(s, str) and s else None)
     return df
+
+
+def _upgraded(df: pd.DataFrame, where: str, text: bool = False) -> pd.DataFrame:
+    """:func:`columns.upgrade`, its refusal (a table version not this code's) naming the table."""
+    from ..errors import InputError
+    try:
+        return upgrade(df, text)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc.message}") from None
 
 
 def done_keys(path: str | Path) -> set[tuple]:
@@ -154,7 +164,7 @@ def key_rows(path: str | Path) -> dict[tuple, int]:
     df = pd.read_csv(p, dtype=str, keep_default_na=False)
     if missing_keys(df.columns, KEY_COLUMNS):
         return {}
-    df = upgrade(df, text=True)
+    df = _upgraded(df, str(path), text=True)
     return {Run.key_of(rec): i for i, rec in enumerate(df[list(KEY_COLUMNS)].to_dict("records"))}
 
 
@@ -184,8 +194,9 @@ def drop_status(path: str | Path, status: str) -> int:
 
 def check_appendable(path: str | Path) -> None:
     """An existing table that rows may be appended to: a CSV whose header has every key
-    column (the instance digest may be derived from the saved scenarios). Refuses anything
-    else (a foreign file, garbage, an older table) without touching it."""
+    column (the instance digest may be derived from the saved scenarios), of a table version
+    this code reads. Refuses anything else (a foreign file, garbage, an older table without
+    the keys, a newer table) without touching it."""
     from ..errors import TableRefused
     from ..inputs import read_text_input
     p = Path(path)
@@ -196,6 +207,9 @@ def check_appendable(path: str | Path) -> None:
     missing = missing_keys(header, KEY_COLUMNS)
     if missing:
         raise TableRefused(path, missing)
+    if "table_version" in header:
+        _upgraded(pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False, usecols=["table_version"]),
+                  str(path), text=True)
 
 
 def prepare(path: str | Path, resume: bool, overwrite: bool) -> None:
@@ -267,9 +281,12 @@ def read_checked(path: str | Path) -> pd.DataFrame:
         if pd.to_numeric(vals, errors="coerce").isna().any():
             raise InputError(f"{where}: column {col} holds text where numbers belong")
     try:
-        return read(io.StringIO(text))
+        df = read(io.StringIO(text))
+    except InputError as exc:
+        raise InputError(f"{where}: {exc.message.removeprefix('results table: ')}") from None
     except (ValueError, TypeError) as exc:  # a JSON column (plan, trace) that does not parse
         raise InputError(f"{where}: a plan or trace column does not parse ({exc.__class__.__name__})") from None
+    return df
 
 
 def write_parquet(path: str | Path) -> Path | None:

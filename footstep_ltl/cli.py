@@ -397,7 +397,7 @@ def _print_disagreements(res) -> None:
 
 
 def cmd_cross(args) -> int:
-    from .bench.cross import cross
+    from .bench.cross import CrossCheck, Execution, cross
     _refuse_unused(args, {
         "seed": "renamed: give --formula-seed (the random formulas' seed) or --solver-seed (the solver's)",
         "formula": "cross does not use it: the formulas come from --random, --patterns or --formulas",
@@ -411,11 +411,12 @@ def cmd_cross(args) -> int:
     out = _out_path(args, f"results/cross-{sc.name}.csv")
     ref = _reference(args)
     _check_cluster(args)
-    res = cross(sc, formulas=formulas, seed=args.formula_seed, encodings=encs, formulation=args.formulation,
-                solver=solver, time_limit=args.time_limit, out=out, quiet=args.quiet,
-                semantics=args.semantics, jobs=args.jobs, resume=args.resume, overwrite=args.overwrite,
-                warm_start=args.warm_start, solver_seed=args.solver_seed, reference=ref,
-                goal_seed=args.goal_seed, cluster=args.cluster)
+    check = CrossCheck(formulas=formulas, seed=args.formula_seed, encodings=encs, formulation=args.formulation,
+                       solver=solver, time_limit=args.time_limit, semantics=args.semantics,
+                       warm_start=args.warm_start, solver_seed=args.solver_seed, reference=ref,
+                       goal_seed=args.goal_seed)
+    res = cross(sc, check=check, execution=Execution(out=out, quiet=args.quiet, jobs=args.jobs, resume=args.resume,
+                                                     overwrite=args.overwrite, cluster=args.cluster))
     _print_disagreements(res)
     c, dv = res["counts"], res["diversity"]
     refs = f" + {api.REFERENCE_ENCODING}/{ref}" if ref and ref != args.formulation else ""
@@ -463,16 +464,9 @@ def _bench_cross(suite, args) -> int:
     _check_cluster(args)
     prepare(out, args.resume, args.overwrite)
     total = {"satisfiable": 0, "unsatisfiable": 0, "time_limit": 0, "disagree": 0, "cannot_judge": 0}
+    run = cr.Execution(out=out, quiet=args.quiet, jobs=args.jobs, resume=True, fresh=False, cluster=args.cluster)
     for c, sc, formulas in plans:
-        seed = None if ("patterns" in c or "formulas" in c) else c["seed"]
-        res = cr.cross(sc, formulas=formulas, seed=seed, encodings=c["encodings"],
-                       formulation=c["formulation"], solver=c["solver"],
-                       time_limit=args.time_limit or c["time_limit"], out=out, quiet=args.quiet,
-                       semantics=c["semantics"], jobs=args.jobs, resume=True, name=c["name"],
-                       suite=suite.name, settings=c["settings"], fresh=False,
-                       part=tuple(c["part"]) if "part" in c else None, reference=c.get("reference"),
-                       goal_seed=c.get("goal_seed"), configurations=c.get("configurations"),
-                       cluster=args.cluster)
+        res = cr.cross(sc, check=cr.CrossCheck.of_entry(c, formulas, suite.name, args.time_limit), execution=run)
         _print_disagreements(res)
         cnt, dv = res["counts"], res["diversity"]
         label = c["name"] + (f" [{c['part'][0]}:{c['part'][1]}]" if "part" in c else "")
@@ -828,9 +822,19 @@ def _reference_arg(p):
                         f"(default {api.REFERENCE_FORMULATION}; none for no reference)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="footstep-ltl", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+def _table_args(p, default: str, jobs_help: str) -> None:
+    """The flags of a command that runs runs into a table (``cross``, ``bench``): where the
+    table goes and what happens to one already there, and where the runs run."""
+    p.add_argument("--out", help=f"CSV table (default {default})")
+    p.add_argument("--jobs", type=_int_in("--jobs", 1, 64), default=1, help=jobs_help)
+    p.add_argument("--cluster", help="address of a running Dask distributed scheduler (in place of --jobs)")
+    p.add_argument("--resume", action="store_true", help="append to the table: run only the runs it lacks")
+    p.add_argument("--overwrite", action="store_true", help="replace the table if it exists")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _parser_solve(sub) -> None:
+    """``footstep-ltl solve``."""
     s = sub.add_parser("solve", help="solve one scenario with one encoding")
     _instance_args(s)
     s.add_argument("--plot", help="draw the plan to FILE.png (or .pdf)")
@@ -843,6 +847,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="race K solver seeds (from --solver-seed on), one process each; the first proof "
                         "wins (wall-clock time on K cores)")
     s.set_defaults(func=cmd_solve)
+
+
+def _parser_compare(sub) -> None:
+    """``footstep-ltl compare``."""
     c = sub.add_parser("compare", help="solve one scenario with several encodings and check they agree")
     _instance_args(c, many_encodings=True)
     _reference_arg(c)
@@ -851,6 +859,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "formulation lacks)")
     c.set_defaults(func=cmd_compare)
 
+
+def _parser_cross(sub) -> None:
+    """``footstep-ltl cross``."""
     x = sub.add_parser("cross", help="cross-check encodings on random formulas")
     _instance_args(x, many_encodings=True, cross=True)
     x.set_defaults(time_limit=CROSS_TIME_LIMIT)
@@ -861,32 +872,27 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--size", type=_size, help="formula tree sizes a:b (with --random; default 5:15)")
     x.add_argument("--patterns", help="a family of Spot's patterns: dac, eh, sb or p")
     x.add_argument("--formulas", help="a file of formulas, one per line")
-    x.add_argument("--out", help="CSV table (default results/cross-NAME.csv)")
-    x.add_argument("--jobs", type=_int_in("--jobs", 1, 64), default=1, help="parallel local processes")
-    x.add_argument("--resume", action="store_true", help="append to the table: run only the runs it lacks")
-    x.add_argument("--overwrite", action="store_true", help="replace the table if it exists")
-    x.add_argument("--quiet", action="store_true", help="no progress bar")
-    x.add_argument("--goal-seed", type=_int_in("--goal-seed", 0, 2 ** 31 - 1),
+    _table_args(x, "results/cross-NAME.csv", "parallel local processes")
+    x.add_argument("--goal-seed", type=_int_in("--goal-seed", 0, MAX_SEED),
                    help="give every formula its own goal, drawn from this seed (a point of a random region)")
     _reference_arg(x)
-    x.add_argument("--cluster", help="address of a running Dask distributed scheduler (in place of --jobs)")
     x.set_defaults(func=cmd_cross)
 
+
+def _parser_bench(sub) -> None:
+    """``footstep-ltl bench``."""
     b = sub.add_parser("bench", help="run a benchmark suite (bench/suites/NAME.toml)")
     b.add_argument("suite")
-    b.add_argument("--out", help="CSV table (default results/SUITE.csv)")
     b.add_argument("--repeat", type=_int_in("--repeat", 1, 1000), help="clock repeats of each run (same path)")
     b.add_argument("--seeds", type=_int_in("--seeds", 1, 1000),
                    help="run each configuration with solver seeds 0..K-1 (default: the suite's seeds, or 1)")
     b.add_argument("--time-limit", type=_positive("--time-limit"))
-    b.add_argument("--jobs", type=_int_in("--jobs", 1, 64), default=1,
-                   help="parallel local processes (timings then disturb each other)")
-    b.add_argument("--cluster", help="address of a running Dask distributed scheduler")
-    b.add_argument("--resume", action="store_true", help="append to the table: run only the runs it lacks")
-    b.add_argument("--overwrite", action="store_true", help="replace the table if it exists")
-    b.add_argument("--quiet", action="store_true", help="no progress bar")
+    _table_args(b, "results/SUITE.csv", "parallel local processes (timings then disturb each other)")
     b.set_defaults(func=cmd_bench)
 
+
+def _parser_mutants(sub) -> None:
+    """``footstep-ltl mutants``."""
     mu = sub.add_parser("mutants", help="measure a cross-check suite's power: planted bugs it must catch")
     mu.add_argument("suite", help="a cross-check suite (bench/suites/NAME.toml or a path)")
     mu.add_argument("--formulas", type=_int_in("--formulas", 1, 100_000), default=100,
@@ -897,6 +903,9 @@ def build_parser() -> argparse.ArgumentParser:
     mu.add_argument("--out", help="JSON file of the results")
     mu.set_defaults(func=cmd_mutants)
 
+
+def _parser_reach(sub) -> None:
+    """``footstep-ltl reach``."""
     r = sub.add_parser("reach", help="accessibility: can footstep K (or earlier) be in a region?")
     r.add_argument("scenario")
     r.add_argument("--region", required=True)
@@ -910,6 +919,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", help="draw the witness plan to FILE.png")
     r.set_defaults(func=cmd_reach, formula=None, horizon=None, goal=None)
 
+
+def _parser_patterns(sub) -> None:
+    """``footstep-ltl patterns``."""
     t = sub.add_parser("patterns", help="the mission specification patterns: the catalogue, one "
                        "pattern, or its formula for given locations")
     t.add_argument("name", nargs="?", help="a pattern: show it (with locations: print its formula)")
@@ -919,6 +931,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--json", action="store_true")
     t.set_defaults(func=cmd_patterns)
 
+
+def _parser_figures(sub) -> None:
+    """``footstep-ltl figures``."""
     g = sub.add_parser("figures", help="draw every figure from a saved table")
     g.add_argument("table")
     g.add_argument("--out", default="results/figures")
@@ -929,6 +944,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "more than 40 cases")
     g.set_defaults(func=cmd_figures)
 
+
+def _parser_auto_fit(sub) -> None:
+    """``footstep-ltl auto-fit``."""
     af = sub.add_parser("auto-fit", help="the auto encoding's rule fitted on a saved table (single best, "
                         "virtual best, the gap the rule closes); no solver needed")
     af.add_argument("table", nargs="+", help="a saved table; several tables of the same instances are joined, "
@@ -940,6 +958,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "with the SHA-256 of each table (automata/auto_trees.json is the shipped file)")
     af.set_defaults(func=cmd_auto_fit)
 
+
+def _parser_gcs_bounds(sub) -> None:
+    """``footstep-ltl gcs-bounds``."""
     gb = sub.add_parser("gcs-bounds", help="product-gcs's relaxation bound (the gcs method's) on every instance "
                         "of a saved table, beside its optimum and its rows' relaxation bounds")
     gb.add_argument("table")
@@ -949,6 +970,9 @@ def build_parser() -> argparse.ArgumentParser:
     gb.add_argument("--quiet", action="store_true", help="no progress bar")
     gb.set_defaults(func=cmd_gcs_bounds)
 
+
+def _parser_field(sub) -> None:
+    """``footstep-ltl field``."""
     fd = sub.add_parser("field", help="the field's claims (LNF, hull, log) tested on a saved table (no solver needed)")
     fd.add_argument("table")
     fd.add_argument("--out", help="also write the Markdown to this .md file")
@@ -956,12 +980,26 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --out: also draw field-network, field-bounds and field-time beside it")
     fd.set_defaults(func=cmd_field)
 
+
+def _parser_report(sub) -> None:
+    """``footstep-ltl report``."""
     rp = sub.add_parser("report", help="a self-contained Markdown report of a saved table (no solver needed)")
     rp.add_argument("table")
     rp.add_argument("--out", help="folder of report.md and its figures (default results/reports/TABLE-NAME)")
     rp.add_argument("--per-case", action="store_true",
                     help="the per-case anytime plots and per-instance table also for a table of more than 40 cases")
     rp.set_defaults(func=cmd_report)
+
+
+#: each command's parser, in the order ``--help`` lists them
+PARSERS = (_parser_solve, _parser_compare, _parser_cross, _parser_bench, _parser_mutants, _parser_reach, _parser_patterns, _parser_figures, _parser_auto_fit, _parser_gcs_bounds, _parser_field, _parser_report)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="footstep-ltl", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    for add in PARSERS:
+        add(sub)
     return p
 
 

@@ -92,3 +92,24 @@ def test_a_version_1_table_is_upgraded_on_reading_and_resumes_without_running_ag
     # a version-2 row's settings are not read as a repr: the key is the text as written
     raw.assign(settings="{'timing/clocktype': 1}").to_csv(out, index=False)
     assert len(harness.run_runs(harness.load_suite(_suite(tmp_path)).runs, out, resume=True, quiet=True)) == 2
+
+
+def test_a_table_of_a_newer_version_or_no_version_is_refused_in_one_line(tmp_path, capsys):
+    """A table written by a newer footstep-ltl is not guessed at: report and bench --resume
+    refuse it in one line naming it (exit 2), and the table is left as it was; so is a
+    table_version that is not a version."""
+    from footstep_ltl.cli import main
+    out = tmp_path / "t.csv"
+    assert main(["bench", _suite(tmp_path), "--out", str(out), "--quiet"]) == 0
+    raw = pd.read_csv(out, dtype=str, keep_default_na=False)
+    for value, words in (("3", "newer than this footstep-ltl"), ("1.5", "is not a table version"),
+                         ("two", "is not a table version")):
+        raw.assign(table_version=value).to_csv(out, index=False)
+        before = out.read_bytes()
+        for argv in (["report", str(out), "--out", str(tmp_path / "rep")],
+                     ["bench", _suite(tmp_path), "--out", str(out), "--resume", "--quiet"]):
+            capsys.readouterr()
+            assert main(argv) == 2, (value, argv[0])
+            err = capsys.readouterr().err.strip().splitlines()
+            assert len(err) == 1 and str(out) in err[0] and (words in err[0] or "text where numbers" in err[0]), err
+            assert out.read_bytes() == before

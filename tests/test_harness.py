@@ -558,3 +558,24 @@ mission = [{{pattern = "visit", locations = ["R2"]}}]
     assert len(first) == 1 and first[0]["formula"]
     again = harness.run_runs(harness.load_suite(str(p)).runs, out, resume=True, quiet=True)
     assert again == [] and len(read(out)) == 1
+
+
+@pytest.mark.fast
+def test_a_cross_checks_parameters_are_one_dataclass_and_a_suite_entry_maps_onto_it():
+    """cross() takes a CrossCheck (what is compared) and an Execution (where rows go, how runs
+    run); a parameter given by name lands in the one that has it, an unknown one is refused;
+    a suite's [[cross]] entry maps onto a CrossCheck, the command line's time limit over the
+    entry's, as bench and mutants both use it."""
+    from footstep_ltl.bench.cross import CrossCheck, Execution, _parameters
+    from footstep_ltl.bench.suites import load_suite
+    check, run = _parameters(None, None, 5, 3, {"encodings": ["direct"], "out": "x.csv", "jobs": 2})
+    assert (check.k, check.seed, check.encodings, run.out, run.jobs) == (5, 3, ["direct"], "x.csv", 2)
+    assert _parameters(CrossCheck(semantics="stutter"), Execution(quiet=True), None, None, {})[0].semantics == "stutter"
+    with pytest.raises(TypeError, match="unexpected parameters: bogus"):
+        cross_mod.cross(None, bogus=1)
+    entry = load_suite("campaign").cross[0]
+    c = CrossCheck.of_entry(entry, ["F R1"], "campaign")
+    assert (c.name, c.seed, c.semantics, c.goal_seed, c.part, c.time_limit, c.suite) == \
+        ("grid-a-ltlf", 1, "ltlf", 11, (0, 25), 60.0, "campaign")
+    assert CrossCheck.of_entry(entry, ["F R1"], "campaign", time_limit=5.0, part=(3, 4)).time_limit == 5.0
+    assert CrossCheck.of_entry(entry, ["F R1"], "campaign", part=(3, 4)).part == (3, 4)
