@@ -17,6 +17,7 @@ import json
 import math
 import numbers
 
+import numpy as np
 import pandas as pd
 
 from .runs import canonical_name, instance_digest, settings_text
@@ -220,7 +221,7 @@ def _ok(type_: str, v) -> bool:
     if type_ == "str":
         return isinstance(v, str)
     if type_ == "bool":
-        return isinstance(v, bool) or type(v).__name__ == "bool_"
+        return isinstance(v, (bool, np.bool_))
     if type_ == "int":
         return isinstance(v, numbers.Integral) and not isinstance(v, bool)
     if type_ == "float":
@@ -252,15 +253,13 @@ def row(values: dict) -> dict:
 
 #: the key columns a version-1 table may lack, with their value then: every run of such a
 #: table was one solver seed alone (no portfolio), under the first revision of the backends'
-#: own defaults
-DEFAULTED = {"portfolio": "", "solver_defaults": ""}
-#: the columns the first version-1 tables lack that are not keys, with their value then (no
-#: warm start existed)
-UNKEYED = {"warm_start": "off"}
+#: own defaults, and the first had no warm start
+DEFAULTED = {"portfolio": "", "solver_defaults": "", "warm_start": "off"}
 #: the key columns a version-1 table may lack that its rows give: from which columns
 DERIVED = {"instance_digest": ("scenario_data",), "clock": ("settings",)}
-#: SCIP reports an unbounded dual bound as +-1e20 (its infinity); version-1 tables may hold it,
-#: and a gap computed from it
+#: SCIP reports an unbounded dual bound as +-1e20 (its infinity), which version-1 tables may
+#: hold (and a gap computed from it); an infeasible relaxation's bound is written as inf. The
+#: reader empties both in every version: neither is a finite bound to compare
 INFINITE_BOUND = 1e19
 BOUND_GAPS = {"root_bound": "root_gap", "relaxation_bound": "relaxation_gap", "dual_bound": None}
 
@@ -279,10 +278,21 @@ def _v1_settings(s) -> str:
         d = json.loads(s)
     except ValueError:
         try:
-            d = ast.literal_eval(s)
-        except (ValueError, SyntaxError):
+            d = ast.literal_eval(_with_infinities(ast.parse(s, mode="eval")))
+        except (ValueError, SyntaxError, TypeError):
             return s  # not settings at all: kept as it is, for the key to say so
     return settings_text(d) if isinstance(d, dict) else s
+
+
+def _with_infinities(tree: ast.Expression) -> ast.Expression:
+    """A Python repr's ``inf`` and ``nan`` (as ``repr(float('inf'))`` writes them) as constants,
+    which :func:`ast.literal_eval` takes; no other name is."""
+    class Names(ast.NodeTransformer):
+        def visit_Name(self, node):
+            if node.id in ("inf", "nan"):
+                return ast.copy_location(ast.Constant(float(node.id)), node)
+            return node
+    return ast.fix_missing_locations(Names().visit(tree))
 
 
 def _clock_of(settings_json: str) -> str:
@@ -330,16 +340,20 @@ def upgrade(df: pd.DataFrame, text: bool = False) -> pd.DataFrame:
     version 1. With ``text`` the table was read with ``dtype=str`` (resume's keys: empty
     cells are "") and stays text; else with pandas' types (the reports). Returns a new frame."""
     df = df.copy()
+    empty = "" if text else float("nan")
     old = version_of(df) < 2
     lacking = pd.Series(False, index=df.index)
     for col in (*DEFAULTED, *DERIVED):
         if col not in df.columns:
-            df[col] = DEFAULTED.get(col, "")
+            df[col] = DEFAULTED.get(col) or ("" if col in DERIVED else empty)
             lacking = lacking | (col in DERIVED)
-    for col, value in UNKEYED.items():
-        if col not in df.columns:
-            df[col] = value
-    df = _upgrade_1_to_2(df, old, old | lacking, "" if text else float("nan"))
+    df = _upgrade_1_to_2(df, old, old | lacking, empty)
+    for bound, gap in BOUND_GAPS.items():  # every version: no finite bound is no bound
+        if bound in df.columns:
+            inf = pd.to_numeric(df[bound], errors="coerce").abs() >= INFINITE_BOUND
+            df.loc[inf, bound] = empty
+            if gap and gap in df.columns:
+                df.loc[inf, gap] = empty
     if "formulation" in df.columns:  # one name per model, whatever order a table was written in
         names = {v: canonical_name(v) for v in df["formulation"].dropna().unique()}
         df["formulation"] = df["formulation"].map(lambda v: names.get(v, v))
@@ -350,7 +364,7 @@ def upgrade(df: pd.DataFrame, text: bool = False) -> pd.DataFrame:
 def _upgrade_1_to_2(df: pd.DataFrame, old: pd.Series, derive: pd.Series, empty) -> pd.DataFrame:
     """Version 1 to 2: settings as sorted JSON; the key columns version 1 could leave empty
     derived from the row (``derive``: those rows, and every row of a table lacking the
-    column); SCIP's infinite bounds (and their gaps) emptied."""
+    column)."""
     if "settings" in df.columns and old.any():
         df.loc[old, "settings"] = df.loc[old, "settings"].map(_v1_settings)
     miss = derive & df["clock"].map(_empty).astype(bool)
@@ -362,19 +376,13 @@ def _upgrade_1_to_2(df: pd.DataFrame, old: pd.Series, derive: pd.Series, empty) 
         if miss.any():
             sem = df.loc[miss, "semantics"] if "semantics" in df.columns else pd.Series("ltlf", index=df.index[miss])
             df.loc[miss, "instance_digest"] = [_digest_of(d, s) for d, s in zip(df.loc[miss, "scenario_data"], sem)]
-    for bound, gap in BOUND_GAPS.items():
-        if bound in df.columns and old.any():
-            inf = old & (pd.to_numeric(df[bound], errors="coerce").abs() >= INFINITE_BOUND)
-            df.loc[inf, bound] = empty
-            if gap and gap in df.columns:
-                df.loc[inf, gap] = empty
     return df
 
 
 def current(df: pd.DataFrame) -> pd.DataFrame:
-    """``df`` as this version's table: itself when :func:`table.read` made it (it has
-    ``table_version``), else upgraded (a frame made by hand, as version 1)."""
-    return df if "table_version" in df.columns else upgrade(df)
+    """``df`` as this version's table: itself when every row is of this version (as
+    :func:`table.read` leaves them), else upgraded (a frame made by hand is of version 1)."""
+    return df if (version_of(df) == TABLE_VERSION).all() and "table_version" in df.columns else upgrade(df)
 
 
 def missing_keys(header, key) -> list[str]:

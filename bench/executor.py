@@ -81,9 +81,10 @@ def execute(run: Run) -> dict:
             row = {**race(sc, [s * k + i for i in range(k)], **kwargs), "solver_seed": run.solver_seed}
         else:
             row = api.solve(sc, seed=run.solver_seed, **kwargs)
+        # a value the declaration does not allow is the program's error, in this run's row
+        return columns.row({**_meta(run, start, machine(), applied), **row})
     except Exception as exc:  # noqa: BLE001 - one run's failure must not end a sweep
-        row = _crashed(sc, run, exc)
-    return columns.row({**_meta(run, start, machine(), applied), **row})
+        return columns.row({**_meta(run, start, machine(), applied), **_crashed(sc, run, exc)})
 
 
 def infra_row(run: Run, exc: BaseException) -> dict:
@@ -142,8 +143,8 @@ def execute_remote(run: Run, expected: dict) -> dict:
     problem = _version_problem(versions(), expected)
     if problem:
         sc = from_dict(run.scenario_data, run.case)
-        row = {**_meta(run, now(), machine(), None), **_failed(sc, run, Status.INFRA_ERROR),
-               "message": f"infrastructure error: this worker {problem}"}
+        row = columns.row({**_meta(run, now(), machine(), None), **_failed(sc, run, Status.INFRA_ERROR),
+                           "message": f"infrastructure error: this worker {problem}"})
     else:
         row = execute(run)
     if row["status"] == Status.INFRA_ERROR:

@@ -52,6 +52,18 @@ def table(v):
     return "a table" if not isinstance(v, dict) else None
 
 
+def parameters(v):
+    """Solver settings: a table of SCIP parameter names to values (a string, a number, or
+    true/false; ``branch_priority`` a table of integers); a date or list means nothing to a
+    solver."""
+    def value(k, x):
+        if k == "branch_priority":
+            return isinstance(x, dict) and all(_is_int(p) for p in x.values())
+        return isinstance(x, (str, int, float, bool))
+    ok = isinstance(v, dict) and all(value(k, x) for k, x in v.items())
+    return "a table of parameter names to strings, numbers or true/false" if not ok else None
+
+
 def tables(v):
     return "an array of tables" if not (isinstance(v, list) and all(isinstance(x, dict) for x in v)) else None
 
@@ -72,11 +84,11 @@ def size_range(v):
 SUITE = {"name": string, "description": lambda v: "a string" if not isinstance(v, str) else None,
          "encodings": strings, "formulations": strings, "repeat": int_in(1, MAX_REPEAT),
          "seeds": int_in(1, MAX_REPEAT), "warm_starts": strings,
-         "time_limit": time_limit, "solver": string, "solvers": strings, "settings": table,
+         "time_limit": time_limit, "solver": string, "solvers": strings, "settings": parameters,
          "cases": tables, "cross": lambda v: None if isinstance(v, dict) else tables(v), "floor": boolean}
 CASE = {"name": string, "scenario": string, "formula": string, "horizon": int_in(3, MAX_HORIZON),
         "horizons": ints_in(3, MAX_HORIZON), "goal": numbers(3), "encodings": strings,
-        "formulations": strings, "generator": string, "time_limit": time_limit, "settings": table,
+        "formulations": strings, "generator": string, "time_limit": time_limit, "settings": parameters,
         "mission": tables, "warm_starts": strings, "seeds": int_in(1, MAX_REPEAT),
         "portfolio": int_in(1, 64)}
 CROSS = {"name": string, "scenario": string, "horizon": int_in(3, MAX_HORIZON),
@@ -84,7 +96,7 @@ CROSS = {"name": string, "scenario": string, "horizon": int_in(3, MAX_HORIZON),
          "patterns": string, "formulas": string, "semantics": string, "encodings": strings,
          "part": lambda v: None if (isinstance(v, list) and len(v) == 2 and all(_is_int(x) for x in v)
                                     and 0 <= v[0] < v[1]) else "a list [first, end] of formula indices",
-         "time_limit": time_limit, "formulation": string, "solver": string, "settings": table,
+         "time_limit": time_limit, "formulation": string, "solver": string, "settings": parameters,
          "reference": string, "goal_seed": int_in(0, MAX_SEED), "configurations": strings}
 
 

@@ -95,12 +95,14 @@ def check_semantics(name: str) -> str:
     return name
 
 
-def check_warm_start(mode) -> str | bool:
+def check_warm_start(mode) -> str:
+    """The warm start's mode as rows write it: a name of warmstart.MODES (True is "on" and
+    False "off"), or InputError."""
     try:
         wanted(mode, 0)
     except ValueError as exc:
         raise InputError(str(exc), "warm_start") from None
-    return mode
+    return {True: "on", False: "off"}[mode] if isinstance(mode, bool) else mode
 
 
 def check_formulation(name: str) -> str:
@@ -177,7 +179,7 @@ def solve(scenario: Scenario, encoding: str = DEFAULT_ENCODING, formulation: str
     columns (translate, build, warm start, solve, verify, polish, relaxation) say where it went.
     """
     check_semantics(semantics)
-    check_warm_start(warm_start)
+    warm_start = check_warm_start(warm_start)  # a name in every row
     formulation = check_formulation(formulation)  # one name per model in every row
     clock = clock_of(solver, settings)
     budget = Budget(time_limit, clock)  # the run's clocks start here

@@ -113,3 +113,74 @@ def test_a_table_of_a_newer_version_or_no_version_is_refused_in_one_line(tmp_pat
             err = capsys.readouterr().err.strip().splitlines()
             assert len(err) == 1 and str(out) in err[0] and (words in err[0] or "text where numbers" in err[0]), err
             assert out.read_bytes() == before
+
+
+def test_a_row_the_declaration_refuses_is_that_runs_error_not_a_crash_nor_the_machines(tmp_path, monkeypatch):
+    """A part of the program writing an undeclared column (or a value of the wrong type) makes
+    its run's row an error, naming the column, in this process as in a pool: the sweep goes
+    on, and --resume does not take it for the machine's failure."""
+    from footstep_ltl import api
+    from footstep_ltl.bench import executor
+    from footstep_ltl.bench.runs import Run
+    real = api.solve
+    monkeypatch.setattr(api, "solve", lambda *a, **k: {**real(*a, **k), "planted_column": 1})
+    run = Run(suite="s", case="c", encoding="direct", formulation="tight", repeat=0, solver="scip",
+              scenario_data=json.loads(json.dumps(_scenario_data())), time_limit=30.0, relaxation=False)
+    row = executor.execute(run)
+    assert row["status"] == "error" and "planted_column" in row["message"] and row["table_version"] == 2
+
+
+def _scenario_data():
+    from footstep_ltl.scenario import load
+    return load(QUAD).with_(horizon=5, formula="F R4").to_dict()
+
+
+def test_warm_start_given_as_a_bool_is_written_by_name():
+    """The API takes warm_start=True/False; rows and keys name it ("on"/"off"), so a bool
+    cannot make a row the declaration refuses."""
+    from footstep_ltl.bench.cross import cross
+    from footstep_ltl.scenario import load
+    res = cross(load(QUAD).with_(horizon=5), formulas=["F R4"], encodings=["direct"], reference=None,
+                warm_start=False, quiet=True)
+    assert [r["warm_start"] for r in res["rows"]] == ["off"] and res["counts"]["disagree"] == 0
+
+
+@pytest.mark.fast
+def test_no_finite_bound_reads_as_empty_in_every_version():
+    """SCIP's infinity (1e20, in older tables) and an infeasible relaxation's inf are no finite
+    bound: the reader empties them, and their gaps, whatever the row's version; a finite bound
+    stays."""
+    import io
+    text = ("case,encoding,status,solve_seconds,relaxation_bound,relaxation_gap,root_bound,table_version\n"
+            "a,direct,infeasible,1,inf,,1e+20,2\nb,direct,optimal,1,0.5,0.1,0.4,2\nc,direct,optimal,1,-1e+20,3,0.4,\n")
+    df = read(io.StringIO(text))
+    assert df["relaxation_bound"].isna().tolist() == [True, False, True]
+    assert df["root_bound"].isna().tolist() == [True, False, False]
+    assert df["relaxation_gap"].isna().tolist() == [True, False, True]
+
+
+@pytest.mark.fast
+def test_a_frame_with_rows_of_version_1_is_upgraded_even_beside_rows_of_version_2():
+    frame = pd.DataFrame({"case": ["a", "b"], "settings": ['{"timing/clocktype": 1}', "{'timing/clocktype': 2}"],
+                          "clock": ["cpu", None], "table_version": [2, None]})
+    up = columns.current(frame)
+    assert list(up["settings"]) == ['{"timing/clocktype": 1}', '{"timing/clocktype": 2}']
+    assert list(up["clock"]) == ["cpu", "wall"] and list(up["table_version"]) == [2, 2]
+    assert columns.current(up) is up
+
+
+def test_a_suites_settings_are_parameter_values(tmp_path, capsys):
+    """A date, a list or a nested table as a setting is refused in one line naming the suite
+    (json could not write it, and no solver reads it); branch_priority takes a table of
+    integers."""
+    from footstep_ltl.cli import main
+    for bad in ('{"when" = 1979-05-27}', '{"timing" = {"clocktype" = 1}}', '{"a" = [1, 2]}',
+                '{"branch_priority" = {"x" = "high"}}'):
+        p = tmp_path / "s.toml"
+        p.write_text(f'name = "s"\nencodings = ["direct"]\nsolvers = ["cvxpy:SCIP"]\nsettings = {bad}\n'
+                     f'[[cases]]\nscenario = "{QUAD}"\nhorizons = [5]\n')
+        capsys.readouterr()
+        assert main(["bench", str(p), "--out", str(tmp_path / "t.csv"), "--quiet"]) == 2, bad
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and str(p) in err[0] and "settings" in err[0], err
+    assert not (tmp_path / "t.csv").exists()
