@@ -63,8 +63,7 @@ def parse(df: pd.DataFrame) -> pd.DataFrame | None:
 
 def automaton_encodings() -> list[str]:
     """The encodings built on Spot's automaton (their class's variable group ``automaton``),
-    every one registered whatever was imported before."""
-    from .. import automata  # noqa: F401  (registers the product encodings)
+    every one registered whatever was imported before (the registry imports its providers)."""
     from ..encodings.base import ENCODINGS
     return [n for n, cls in ENCODINGS.items() if cls.group == "automaton"]
 

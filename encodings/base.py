@@ -23,7 +23,9 @@ from ..registry import Registry
 from .model import Expr, sum_exprs
 
 #: name -> encoding class, in registration order (this package's modules, then ``automata``'s)
-ENCODINGS = Registry("encoding")
+#: every encoding: the direct ones (this package) and the automaton ones (``automata``),
+#: whichever the caller imported first
+ENCODINGS = Registry("encoding", providers=("footstep_ltl.encodings", "footstep_ltl.automata"))
 #: the encoding ``solve`` and ``build`` use when none is named: the paper's direct encoding
 DEFAULT_ENCODING = "direct"
 

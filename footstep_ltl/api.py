@@ -6,7 +6,6 @@ import math
 import time
 
 from . import anytime
-from . import automata  # noqa: F401  (registers the product encodings)
 from . import formula as fl
 from . import solvers
 from .encodings import ENCODINGS

@@ -15,17 +15,63 @@ from .errors import InputError
 
 
 class Registry(dict):
-    """Names to classes. ``@REGISTRY.register`` on a class with a ``name`` adds it."""
+    """Names to classes. ``@REGISTRY.register`` on a class with a ``name`` adds it.
 
-    def __init__(self, kind: str):
+    ``providers`` are the packages whose modules register entries here (importing a package
+    discovers its modules). They are imported the first time the registry is read, so that
+    what it holds does not depend on what the caller happened to import before: the
+    encodings live in two packages (the direct ones and the automaton ones), and
+    ``from footstep_ltl.encodings import ENCODINGS`` lists both."""
+
+    def __init__(self, kind: str, providers: tuple[str, ...] = ()):
         super().__init__()
         self.kind = kind
+        self.providers = providers
+        self._loaded = not providers
+
+    def _load(self) -> None:
+        if not self._loaded:
+            self._loaded = True  # first: a provider's import reads the registry as it registers
+            for package in self.providers:
+                importlib.import_module(package)
+
+    def __getitem__(self, name):
+        self._load()
+        return super().__getitem__(name)
+
+    def __contains__(self, name) -> bool:
+        self._load()
+        return super().__contains__(name)
+
+    def __iter__(self):
+        self._load()
+        return super().__iter__()
+
+    def __len__(self) -> int:
+        self._load()
+        return super().__len__()
+
+    def get(self, name, default=None):
+        self._load()
+        return super().get(name, default)
+
+    def keys(self):
+        self._load()
+        return super().keys()
+
+    def values(self):
+        self._load()
+        return super().values()
+
+    def items(self):
+        self._load()
+        return super().items()
 
     def register(self, cls):
         name = getattr(cls, "name", "")
         if not name:
             raise TypeError(f"a registered {self.kind} needs a name: {cls.__qualname__}")
-        old = self.get(name)
+        old = dict.get(self, name)
         if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
             raise TypeError(f"two {self.kind}s named {name!r}: {old.__module__}.{old.__qualname__} "
                             f"and {cls.__module__}.{cls.__qualname__}")

@@ -254,3 +254,20 @@ def test_levers_run_in_the_order_their_classes_state():
     for spelling in (stated, stated[::-1], sorted(stated)):
         fm = build(sc, "+".join(["tight"] + spelling))
         assert [lv.name for lv in fm.levers] == stated
+
+
+def test_the_encodings_registry_holds_every_encoding_whatever_was_imported_first():
+    """The encodings live in two packages; the registry imports both when it is first read,
+    so a program that imports only the encodings package (or only its base module) sees the
+    automaton encodings and auto too, in the same order as the CLI (fresh interpreters: this
+    process has imported everything already)."""
+    import subprocess
+    import sys
+    probes = ["from footstep_ltl.encodings import ENCODINGS as E",
+              "from footstep_ltl.encodings.base import ENCODINGS as E",
+              "import footstep_ltl.automata; from footstep_ltl.encodings import ENCODINGS as E",
+              "from footstep_ltl.api import ENCODINGS as E"]
+    seen = [subprocess.run([sys.executable, "-c", f"{p}; print(','.join(E))"], capture_output=True, text=True,
+                           check=True).stdout.strip() for p in probes]
+    assert len(set(seen)) == 1, seen
+    assert {"direct", "product", "product-relaxed", "product-gcs", "auto"} <= set(seen[0].split(","))
