@@ -24,7 +24,7 @@ def _header(p: Path) -> list[str]:
 
 @pytest.mark.fast
 def test_every_column_of_every_saved_table_is_declared():
-    """Each run table in results/ (46 of them, written by every version so far) names only
+    """Each run table in results/ (48 of them, written by every version so far) names only
     declared columns, current or retired: the declaration is the whole schema."""
     tables = [p for p in sorted(ROOT.glob("results/**/*.csv*")) if {"case", "status"} <= set(_header(p))]
     assert len(tables) >= 40
