@@ -48,8 +48,8 @@ class Run:
         from ..encodings.footstep import canonical_formulation
         with contextlib.suppress(ValueError):  # a bad name is refused where it is checked
             self.formulation = canonical_formulation(self.formulation)
-        if isinstance(self.warm_start, bool):  # the API's True and False, as rows and keys name them
-            self.warm_start = "on" if self.warm_start else "off"
+        from ..warmstart import mode_name
+        self.warm_start = mode_name(self.warm_start)  # the API's True and False, as rows and keys name them
 
     #: the columns that identify a run in a table (for --resume): everything that makes two
     #: runs different, as the table writes it

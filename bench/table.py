@@ -105,11 +105,11 @@ class CsvAppender:
 #: the largest results table read (bytes, uncompressed): the grid campaign's 10,000 rows are 26 MB
 MAX_TABLE_BYTES = 1024 ** 3
 
-def read(path: str | Path) -> pd.DataFrame:
-    """Read a results table (a path: plain or gzip-compressed CSV; or an open text buffer),
-    its rows of older table versions upgraded (:func:`columns.upgrade`); JSON columns are
-    parsed back into lists/dicts."""
-    where = str(path) if isinstance(path, (str, Path)) else "results table"
+def read(path: str | Path, where: str | None = None) -> pd.DataFrame:
+    """Read a results table (a path: plain or gzip-compressed CSV; or an open text buffer,
+    named ``where`` in errors), its rows of older table versions upgraded
+    (:func:`columns.upgrade`); JSON columns are parsed back into lists/dicts."""
+    where = where or (str(path) if isinstance(path, (str, Path)) else "results table")
     if isinstance(path, (str, Path)):
         from ..inputs import read_text_input
         path = io.StringIO(read_text_input(path, "results table", MAX_TABLE_BYTES))
@@ -281,12 +281,9 @@ def read_checked(path: str | Path) -> pd.DataFrame:
         if pd.to_numeric(vals, errors="coerce").isna().any():
             raise InputError(f"{where}: column {col} holds text where numbers belong")
     try:
-        df = read(io.StringIO(text))
-    except InputError as exc:
-        raise InputError(f"{where}: {exc.message.removeprefix('results table: ')}") from None
+        return read(io.StringIO(text), where)  # a table version it refuses names the file too
     except (ValueError, TypeError) as exc:  # a JSON column (plan, trace) that does not parse
         raise InputError(f"{where}: a plan or trace column does not parse ({exc.__class__.__name__})") from None
-    return df
 
 
 def write_parquet(path: str | Path) -> Path | None:

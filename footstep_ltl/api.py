@@ -101,7 +101,7 @@ def check_warm_start(mode) -> str:
         wanted(mode, 0)
     except ValueError as exc:
         raise InputError(str(exc), "warm_start") from None
-    return {True: "on", False: "off"}[mode] if isinstance(mode, bool) else mode
+    return warmstart.mode_name(mode)
 
 
 def check_formulation(name: str) -> str:

@@ -571,7 +571,6 @@ def cmd_auto_fit(args) -> int:
                                  one_formulation, render_drift, render_models, render_trees, reproducible,
                                  tree_measure)
     from .bench.table import read_checked
-    from pathlib import Path
     if args.write_trees:
         check_output(args.write_trees, "write_trees", (".json",))
     tables = []
@@ -622,7 +621,6 @@ def cmd_auto_fit(args) -> int:
 
 
 def cmd_figures(args) -> int:
-    from pathlib import Path
     from .bench.figures import draw_all
     ref = None
     if Path(args.out).exists() and not Path(args.out).is_dir():
@@ -702,7 +700,6 @@ def cmd_patterns(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from pathlib import Path
     from .bench.report import write_report
     if not Path(args.table).exists():
         raise InputError(f"{args.table}: no such table")
@@ -716,7 +713,6 @@ def cmd_gcs_bounds(args) -> int:
     """product-gcs's relaxation bound on every instance of a saved table, beside the table's
     optimum and relaxation bounds; a CSV to --out and the summary to stdout."""
     from tqdm import tqdm
-    from pathlib import Path
     import pandas as pd
     from .bench.gcs_bounds import each_bound, instances, summary
     from .bench.table import appender, read_checked
@@ -760,7 +756,6 @@ def cmd_gcs_bounds(args) -> int:
 def cmd_field(args) -> int:
     """The field's claims (LNF against the Logic Tree, hull and log against big-M) from a
     saved table that ran them side by side; Markdown to stdout, and to --out."""
-    from pathlib import Path
     from .bench import field
     from .bench.table import read_checked
     if args.figures and not args.out:
@@ -992,7 +987,8 @@ def _parser_report(sub) -> None:
 
 
 #: each command's parser, in the order ``--help`` lists them
-PARSERS = (_parser_solve, _parser_compare, _parser_cross, _parser_bench, _parser_mutants, _parser_reach, _parser_patterns, _parser_figures, _parser_auto_fit, _parser_gcs_bounds, _parser_field, _parser_report)
+PARSERS = (_parser_solve, _parser_compare, _parser_cross, _parser_bench, _parser_mutants, _parser_reach,
+           _parser_patterns, _parser_figures, _parser_auto_fit, _parser_gcs_bounds, _parser_field, _parser_report)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -58,6 +58,11 @@ def applies(fm) -> bool:
     return not fm.fixed_heading
 
 
+def mode_name(mode) -> str:
+    """The mode as rows and keys name it: True is "on" and False "off" (the API's bools)."""
+    return ("on" if mode else "off") if isinstance(mode, bool) else mode
+
+
 def wanted(mode, horizon: int) -> bool:
     """Does ``mode`` (auto, on, off, or a bool) ask for a warm start at this horizon?"""
     if isinstance(mode, bool):
